@@ -1,0 +1,40 @@
+//! # isolator-core
+//!
+//! The friction shock-isolation model of Ismail & Ferguson — the single-DOF benchmark with
+//! Coulomb friction on the isolated mass (eq. 3.1) and the two-DOF design with friction on a
+//! secondary mass (eqs. 4.1–4.2) — under a versed-sine base pulse (eq. 3.2) or an external base
+//! acceleration, advanced by an exact fixed-step stick–slip method.
+//!
+//! `no_std`, no allocation, generic over `f32`/`f64`. The FMU, the firmware and the CLI are
+//! thin shells around [`Simulator`].
+//!
+//! ```
+//! use isolator_core::{Params, Simulator};
+//! let mut p = Params::default();
+//! p.set("configuration", 1.0).unwrap();
+//! p.set("F", 4.0).unwrap();
+//! let tp = p.effective_pulse_duration();
+//! let mut sim = Simulator::<f64>::new(&p, tp / 1000.0).unwrap();
+//! for _ in 0..1000 { sim.step(); }
+//! let peak = sim.outputs().peak_x1 / 10.0;
+//! assert!((peak - 0.9936).abs() < 1e-3);
+//! ```
+#![no_std]
+#![forbid(unsafe_code)]
+
+mod expm;
+pub mod model;
+pub mod outputs;
+pub mod params;
+mod poly;
+pub mod scalar;
+pub mod stepper;
+
+pub use expm::expm;
+pub use model::Mode;
+pub use outputs::{output_index, OutputInfo, Outputs, OUTPUTS};
+pub use params::{
+    param_index, Configuration, Excitation, FrictionLaw, ParamError, ParamInfo, ParamKind, Params, PARAMETERS,
+};
+pub use scalar::Real;
+pub use stepper::{Advance, Event, Simulator, State, StepError, MAX_EVENTS_PER_STEP};

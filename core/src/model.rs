@@ -1,0 +1,257 @@
+//! The linear system of each friction mode and its exact transition matrices.
+//!
+//! State x = [z1, z2, v1, v2, c, s, 1]: base-relative displacements (m) and velocities (m/s),
+//! two harmonic states that generate the base acceleration a_b = amp·c exactly, and a constant
+//! 1 that carries the friction force. Between transitions x' = A_mode x, so one step is
+//! x(t+h) = Φ_mode x(t) with Φ_mode = exp(A_mode h), computed once per parameter set.
+
+use crate::expm::expm;
+use crate::params::{Configuration, Excitation, ParamError, Params};
+use crate::scalar::Real;
+use nalgebra::{SMatrix, SVector};
+use serde::{Deserialize, Serialize};
+
+pub const N: usize = 7;
+pub const Z1: usize = 0;
+pub const Z2: usize = 1;
+pub const V1: usize = 2;
+pub const V2: usize = 3;
+/// Harmonic state c: a_b = amp·c (pulse: cos Ωt; external: the held/ramped a_in).
+pub const HC: usize = 4;
+/// Harmonic state s (pulse: sin Ωt; external: slope of a_in, m/s³).
+pub const HS: usize = 5;
+pub const ONE: usize = 6;
+
+pub type Vector<T> = SVector<T, N>;
+pub type Matrix<T> = SMatrix<T, N, N>;
+
+/// What the friction interface is doing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Mode {
+    /// No Coulomb friction acts as a mode (F = 0, or a smoothed law).
+    Free,
+    /// Sliding with positive relative velocity (friction force on the mass −F).
+    SlipPos,
+    /// Sliding with negative relative velocity (friction force on the mass +F).
+    SlipNeg,
+    /// Stuck to the base: the friction force holds the mass, |f| ≤ Fs.
+    Stick,
+}
+
+impl Mode {
+    /// Direction of sliding, +1 / −1, or 0.
+    pub fn sigma(self) -> f64 {
+        match self {
+            Mode::SlipPos => 1.0,
+            Mode::SlipNeg => -1.0,
+            _ => 0.0,
+        }
+    }
+}
+
+/// Everything the stepper needs, precomputed from [`Params`] and the internal step.
+#[derive(Clone, Debug)]
+pub struct Model<T: Real> {
+    pub params: Params,
+    /// Index of the friction DOF's displacement (Z1 or Z2); its velocity is `fv`.
+    pub fz: usize,
+    pub fv: usize,
+    /// Mass of the friction DOF, kg.
+    pub fm: T,
+    /// Kinetic and static friction, N.
+    pub f_kin: T,
+    pub f_static: T,
+    /// Pulse length, s, and half its displacement amplitude U/2, m, and Ω = 2π/T_p, rad/s.
+    pub tp: T,
+    pub half_u: T,
+    pub omega: T,
+    /// Acceleration amplitude: a_b = amp·c, m/s² (1 for external excitation).
+    pub amp: T,
+    /// Internal step, s, and the bound ρ on the system's rates used to choose it, 1/s.
+    pub h: T,
+    pub rho: f64,
+    /// Continuous-time matrices; the slip ones are `a_free` with ∓F/m in the constant column.
+    pub a_free: Matrix<T>,
+    pub a_stick: Matrix<T>,
+    a_slip_col: Vector<T>,
+    /// Transition matrices over `h`.
+    pub phi_free: Matrix<T>,
+    pub phi_stick: Matrix<T>,
+    pub phi_pos: Matrix<T>,
+    pub phi_neg: Matrix<T>,
+    /// Response of Φ's constant column to a unit friction force.
+    phi_unit_col: Vector<T>,
+    pub a_pos: Matrix<T>,
+    pub a_neg: Matrix<T>,
+    /// f_req = r·x: the friction force that keeps the friction DOF stuck, N
+    /// (the same sign convention as the kinetic force σF).
+    pub r_stick: Vector<T>,
+    /// d(f_req)/dt = r_dot·x while stuck, N/s.
+    pub r_stick_dot: Vector<T>,
+}
+
+fn cast<T: Real>(m: &SMatrix<f64, N, N>) -> Matrix<T> {
+    m.map(T::of)
+}
+
+impl<T: Real> Model<T> {
+    /// Validates `params` and precomputes the flows for an internal step no longer than
+    /// `h_max` (s) nor the automatic bound.
+    pub fn new(params: &Params, h_max: f64) -> Result<Self, ParamError> {
+        params.validate()?;
+        if !(h_max.is_finite() && h_max > 0.0) {
+            return Err(ParamError::BadStep { value: h_max });
+        }
+        let p = *params;
+        let two = p.configuration == Configuration::TwoDof;
+        let (fz, fv, fm) = if two { (Z2, V2, p.m2) } else { (Z1, V1, p.m1) };
+        let tp = p.effective_pulse_duration();
+        let pulse = p.excitation == Excitation::VersedSine;
+        let omega = if pulse && tp > 0.0 {
+            2.0 * core::f64::consts::PI / tp
+        } else {
+            0.0
+        };
+        let amp = if pulse {
+            0.5 * p.pulse_amplitude * omega * omega
+        } else {
+            1.0
+        };
+
+        // Free dynamics (no friction): M z'' + C z' + K z = −M 1 a_b.
+        let mut a = SMatrix::<f64, N, N>::zeros();
+        a[(Z1, V1)] = 1.0;
+        a[(V1, Z1)] = -(p.k1 + if two { p.k2 } else { 0.0 }) / p.m1;
+        a[(V1, V1)] = -(p.c1 + if two { p.c2 } else { 0.0 }) / p.m1;
+        a[(V1, HC)] = -amp;
+        if two {
+            a[(Z2, V2)] = 1.0;
+            a[(V1, Z2)] = p.k2 / p.m1;
+            a[(V1, V2)] = p.c2 / p.m1;
+            a[(V2, Z1)] = p.k2 / p.m2;
+            a[(V2, Z2)] = -p.k2 / p.m2;
+            a[(V2, V1)] = p.c2 / p.m2;
+            a[(V2, V2)] = -p.c2 / p.m2;
+            a[(V2, HC)] = -amp;
+        }
+        if pulse {
+            // c' = −Ω s, s' = Ω c: (c, s) = (cos Ωt, sin Ωt).
+            a[(HC, HS)] = -omega;
+            a[(HS, HC)] = omega;
+        } else {
+            // c' = s, s' = 0: a_in ramps linearly over a step.
+            a[(HC, HS)] = 1.0;
+        }
+
+        // Stick: the friction DOF's velocity and acceleration are held at zero.
+        let mut a_stick = a;
+        a_stick.row_mut(fv).fill(0.0);
+        a_stick.row_mut(fz).fill(0.0);
+        // f_req = m·(free acceleration of the friction DOF): its row of `a` times m.
+        let r = a.row(fv).transpose() * fm;
+        let mut r_stick = r;
+        r_stick[fv] = 0.0; // v_j = 0 while stuck
+        let r_stick_dot = (r_stick.transpose() * a_stick).transpose();
+
+        // Unit friction (+1 N resisting positive slip): constant column −1/m on the friction DOF.
+        let mut a_unit = a;
+        a_unit[(fv, ONE)] = -1.0 / fm;
+
+        // Internal step: half a radian of the fastest rate, so that event checks by Hermite
+        // cubics and the Taylor series of the flow are both reliable.
+        let (_, w2max) = p.natural_frequencies_squared();
+        let damping_rate = (p.c1 + p.c2) / if two { p.m1.min(p.m2) } else { p.m1 };
+        let rho = libm::sqrt(w2max.max(0.0)) + 2.0 * damping_rate + omega;
+        let h_auto = if rho > 0.0 { 0.5 / rho } else { f64::INFINITY };
+        let mut h = h_max.min(h_auto);
+        if p.max_internal_step > 0.0 {
+            h = h.min(p.max_internal_step);
+        }
+        let steps = libm::ceil(h_max / h).max(1.0);
+        let h = h_max / steps;
+
+        let phi_free = expm(&(a * h)).ok_or(ParamError::BadStep { value: h })?;
+        let phi_unit = expm(&(a_unit * h)).ok_or(ParamError::BadStep { value: h })?;
+        let phi_stick = expm(&(a_stick * h)).ok_or(ParamError::BadStep { value: h })?;
+        let mut unit_col = phi_unit.column(ONE) - phi_free.column(ONE);
+        unit_col[ONE] = 0.0;
+        let mut a_slip_col = SVector::<f64, N>::zeros();
+        a_slip_col[fv] = -1.0 / fm;
+
+        let mut m = Model {
+            params: p,
+            fz,
+            fv,
+            fm: T::of(fm),
+            f_kin: T::zero(),
+            f_static: T::zero(),
+            tp: T::of(tp),
+            half_u: T::of(0.5 * p.pulse_amplitude),
+            omega: T::of(omega),
+            amp: T::of(amp),
+            h: T::of(h),
+            rho,
+            a_free: cast(&a),
+            a_stick: cast(&a_stick),
+            a_slip_col: a_slip_col.map(T::of),
+            phi_free: cast(&phi_free),
+            phi_stick: cast(&phi_stick),
+            phi_pos: cast(&phi_free),
+            phi_neg: cast(&phi_free),
+            phi_unit_col: unit_col.map(T::of),
+            a_pos: cast(&a),
+            a_neg: cast(&a),
+            r_stick: r_stick.map(T::of),
+            r_stick_dot: r_stick_dot.map(T::of),
+        };
+        m.set_friction(p.F).map(|_| m)
+    }
+
+    /// Changes the kinetic friction force F (N) without recomputing any exponential:
+    /// the slip flows depend on F only through their constant column.
+    pub fn set_friction(&mut self, f: f64) -> Result<(), ParamError> {
+        let mut p = self.params;
+        p.set("F", f)?;
+        self.params = p;
+        self.f_kin = T::of(f);
+        self.f_static = T::of(p.static_friction());
+        let fk = self.f_kin;
+        for (sigma, phi, a) in [
+            (T::one(), &mut self.phi_pos, &mut self.a_pos),
+            (-T::one(), &mut self.phi_neg, &mut self.a_neg),
+        ] {
+            *phi = self.phi_free;
+            *a = self.a_free;
+            let col = self.phi_free.column(ONE) + self.phi_unit_col * (sigma * fk);
+            phi.set_column(ONE, &col);
+            let col = self.a_free.column(ONE) + self.a_slip_col * (sigma * fk);
+            a.set_column(ONE, &col);
+        }
+        Ok(())
+    }
+
+    /// Continuous-time matrix of a mode.
+    pub fn a(&self, mode: Mode) -> &Matrix<T> {
+        match mode {
+            Mode::Free => &self.a_free,
+            Mode::SlipPos => &self.a_pos,
+            Mode::SlipNeg => &self.a_neg,
+            Mode::Stick => &self.a_stick,
+        }
+    }
+
+    /// Transition matrix of a mode over the internal step `h`.
+    pub fn phi(&self, mode: Mode) -> &Matrix<T> {
+        match mode {
+            Mode::Free => &self.phi_free,
+            Mode::SlipPos => &self.phi_pos,
+            Mode::SlipNeg => &self.phi_neg,
+            Mode::Stick => &self.phi_stick,
+        }
+    }
+
+    /// True when Coulomb friction acts as modes (exact law and F > 0).
+    pub fn has_modes(&self) -> bool {
+        self.params.friction_law == crate::params::FrictionLaw::Coulomb && self.params.F > 0.0
+    }
+}

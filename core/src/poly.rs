@@ -1,0 +1,142 @@
+//! Polynomials in the local time τ of a step: the Taylor expansion of the exact flow, used to
+//! locate transitions and extrema inside a step.
+
+use crate::scalar::{Real, MAX_TAYLOR_TERMS};
+
+/// Coefficients c[0] + c[1] τ + … + c[n] τⁿ.
+#[derive(Clone, Copy, Debug)]
+pub struct Poly<T: Real> {
+    pub c: [T; MAX_TAYLOR_TERMS + 1],
+    pub n: usize,
+}
+
+/// Sample points per interval when bracketing roots (the interval is at most half a radian
+/// of the fastest mode, so a sign change cannot hide between samples unless it is a touch).
+const SAMPLES: usize = 8;
+/// Bisection steps: enough to reach one ulp of an f64 interval from any bracket.
+const BISECTIONS: usize = 64;
+
+impl<T: Real> Poly<T> {
+    pub fn zero(n: usize) -> Self {
+        Poly {
+            c: [T::zero(); MAX_TAYLOR_TERMS + 1],
+            n: n.min(MAX_TAYLOR_TERMS),
+        }
+    }
+
+    /// Value and the sum of the terms' magnitudes (the scale of its rounding error).
+    #[inline]
+    pub fn eval_with_scale(&self, t: T) -> (T, T) {
+        let mut v = T::zero();
+        let mut s = T::zero();
+        let at = t.abs();
+        for k in (0..=self.n).rev() {
+            v = v * t + self.c[k];
+            s = s * at + self.c[k].abs();
+        }
+        (v, s)
+    }
+
+    #[inline]
+    pub fn eval(&self, t: T) -> T {
+        self.eval_with_scale(t).0
+    }
+
+    pub fn derivative(&self) -> Self {
+        let mut d = Poly::zero(self.n.saturating_sub(1));
+        for k in 1..=self.n {
+            d.c[k - 1] = self.c[k] * T::of(k as f64);
+        }
+        d
+    }
+
+    /// A value is "below zero" only beyond its own rounding error, so that a touch of zero
+    /// (a double root) does not invent a crossing.
+    fn below(&self, t: T) -> bool {
+        let (v, s) = self.eval_with_scale(t);
+        v < -(T::EPS * T::of(32.0) * s)
+    }
+
+    /// The first τ in (0, tau] where the polynomial, non-negative at 0, falls below zero.
+    pub fn first_descent(&self, tau: T) -> Option<T> {
+        let step = tau / T::of(SAMPLES as f64);
+        let mut lo = T::zero();
+        for i in 1..=SAMPLES {
+            let hi = if i == SAMPLES { tau } else { step * T::of(i as f64) };
+            if self.below(hi) {
+                return Some(self.bisect(lo, hi, |p, t| p.eval(t) < T::zero()));
+            }
+            lo = hi;
+        }
+        None
+    }
+
+    /// Calls `f` with every sign change of the polynomial in (0, tau), in order.
+    pub fn for_each_sign_change(&self, tau: T, mut f: impl FnMut(T)) {
+        let step = tau / T::of(SAMPLES as f64);
+        let mut lo = T::zero();
+        let mut v_lo = self.eval(lo);
+        for i in 1..=SAMPLES {
+            let hi = if i == SAMPLES { tau } else { step * T::of(i as f64) };
+            let v_hi = self.eval(hi);
+            if (v_lo < T::zero()) != (v_hi < T::zero()) {
+                let neg_at_lo = v_lo < T::zero();
+                f(self.bisect(lo, hi, |p, t| (p.eval(t) < T::zero()) != neg_at_lo));
+            }
+            lo = hi;
+            v_lo = v_hi;
+        }
+    }
+
+    /// Bisection for the boundary between `!crossed(lo)` and `crossed(hi)`.
+    fn bisect(&self, mut lo: T, mut hi: T, crossed: impl Fn(&Self, T) -> bool) -> T {
+        for _ in 0..BISECTIONS {
+            let mid = (lo + hi) * T::of(0.5);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if crossed(self, mid) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        hi
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn poly(c: &[f64]) -> Poly<f64> {
+        let mut p = Poly::zero(c.len() - 1);
+        p.c[..c.len()].copy_from_slice(c);
+        p
+    }
+
+    #[test]
+    fn finds_first_root_to_machine_precision() {
+        // (τ − 0.3)(τ − 0.7) = τ² − τ + 0.21, positive at 0.
+        let r = poly(&[0.21, -1.0, 1.0]).first_descent(1.0).unwrap();
+        assert!((r - 0.3).abs() < 1e-15, "{r}");
+    }
+
+    #[test]
+    fn a_touch_is_not_a_crossing() {
+        // (τ − 0.5)², computed with rounding in its coefficients.
+        assert_eq!(poly(&[0.25, -1.0, 1.0]).first_descent(1.0), None);
+    }
+
+    #[test]
+    fn sign_changes_in_order() {
+        let mut roots = [0.0; 2];
+        let mut n = 0;
+        poly(&[0.21, -1.0, 1.0]).for_each_sign_change(1.0, |r| {
+            roots[n] = r;
+            n += 1
+        });
+        assert_eq!(n, 2);
+        assert!((roots[0] - 0.3).abs() < 1e-15 && (roots[1] - 0.7).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,58 @@
+//! The floating-point types the stepper runs in: `f64` on hosts and the Cortex-M7,
+//! `f32` on the single-precision Cortex-M4F.
+
+use nalgebra::RealField;
+
+/// A scalar the stepper can run in. Set-up (matrix exponentials) always runs in `f64`;
+/// only the per-step arithmetic uses `Self`.
+pub trait Real: RealField + Copy + Default + core::fmt::Debug + 'static {
+    /// Number of Taylor terms that bring the truncation error of the flow below this
+    /// type's rounding for ρ·τ ≤ 1/2 (0.5^k/k! < ε/8).
+    const TAYLOR_TERMS: usize;
+    /// Machine epsilon.
+    const EPS: Self;
+    /// Name used by the firmware's Hello message and the CLI.
+    const NAME: &'static str;
+    fn of(x: f64) -> Self;
+    fn as_f64(self) -> f64;
+    fn erf(self) -> Self;
+}
+
+impl Real for f64 {
+    const TAYLOR_TERMS: usize = 18;
+    const EPS: Self = f64::EPSILON;
+    const NAME: &'static str = "f64";
+    #[inline]
+    fn of(x: f64) -> Self {
+        x
+    }
+    #[inline]
+    fn as_f64(self) -> f64 {
+        self
+    }
+    #[inline]
+    fn erf(self) -> Self {
+        libm::erf(self)
+    }
+}
+
+impl Real for f32 {
+    const TAYLOR_TERMS: usize = 10;
+    const EPS: Self = f32::EPSILON;
+    const NAME: &'static str = "f32";
+    #[inline]
+    fn of(x: f64) -> Self {
+        x as f32
+    }
+    #[inline]
+    fn as_f64(self) -> f64 {
+        self as f64
+    }
+    #[inline]
+    fn erf(self) -> Self {
+        libm::erff(self)
+    }
+}
+
+/// Largest `TAYLOR_TERMS` of any implementation (sizes the stack arrays).
+pub const MAX_TAYLOR_TERMS: usize = 18;

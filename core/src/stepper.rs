@@ -1,0 +1,737 @@
+//! The exact fixed-step stepper: per-mode exact flows, transitions located inside the step.
+
+use crate::model::{Matrix, Mode, Model, Vector, HC, HS, N, ONE, V1, V2, Z1, Z2};
+use crate::outputs::Outputs;
+use crate::params::{Excitation, FrictionLaw, ParamError, Params};
+use crate::poly::Poly;
+use crate::scalar::Real;
+use serde::{Deserialize, Serialize};
+
+/// At most this many transitions are located in one internal step; past it the rest of the
+/// step runs in the current mode and [`Simulator::event_overflows`] counts it. This bounds the
+/// work per step (a real system with F > 0 never needs more than two or three).
+pub const MAX_EVENTS_PER_STEP: u32 = 8;
+
+/// Largest number of RK4 sub-steps per internal step for the smoothed laws.
+const MAX_RK4_SUBSTEPS: f64 = 1.0e6;
+
+/// A stick–slip transition.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Event<T> {
+    /// Time of the transition, s.
+    pub time: T,
+    pub from: Mode,
+    pub to: Mode,
+}
+
+/// Why a step was refused (the state is unchanged).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StepError {
+    /// The step is not finite and > 0.
+    BadStep,
+    /// The base acceleration input is not finite.
+    BadInput,
+}
+
+impl core::fmt::Display for StepError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            StepError::BadStep => "the step must be finite and > 0",
+            StepError::BadInput => "the base acceleration a_in must be finite",
+        })
+    }
+}
+
+/// What one call to [`Simulator::advance_until_event`] did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Advance<T> {
+    /// Time actually advanced, s (less than asked when it stopped at an event).
+    pub advanced: T,
+    pub event: Option<Event<T>>,
+}
+
+/// The dynamic state, everything needed to resume a run bit for bit (with the same params).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct State<T> {
+    pub x: [T; N],
+    pub mode: Mode,
+    pub t: T,
+    pub pulse_active: bool,
+    /// External excitation only: base displacement (m) and velocity (m/s).
+    pub ub: T,
+    pub vb: T,
+    pub peak: [T; 2],
+    pub dissipated: T,
+    pub events: u32,
+    pub overflows: u32,
+    pub window_left: T,
+    pub window_events: u32,
+    pub just_switched: bool,
+}
+
+/// A running simulation.
+#[derive(Clone, Debug)]
+pub struct Simulator<T: Real> {
+    model: Model<T>,
+    s: State<T>,
+}
+
+fn dot<T: Real>(a: &Vector<T>, b: &Vector<T>) -> T {
+    a.dot(b)
+}
+
+fn row_dot<T: Real>(m: &Matrix<T>, row: usize, x: &Vector<T>) -> T {
+    let mut acc = T::zero();
+    for j in 0..N {
+        acc += m[(row, j)] * x[j];
+    }
+    acc
+}
+
+/// Could a function with values g0, g1 and slopes d0, d1 at the ends of [0, tau] reach zero
+/// inside? Checks the Hermite cubic with a margin for its interpolation error (tau is at
+/// most half a radian of the fastest mode, so the quartic remainder is far smaller).
+fn may_reach_zero<T: Real>(g0: T, d0: T, g1: T, d1: T, tau: T) -> bool {
+    if g1 <= T::zero() || g0 < T::zero() {
+        return true;
+    }
+    let m0 = d0 * tau;
+    let m1 = d1 * tau;
+    let margin = (m0.abs() + m1.abs()) * T::of(0.02);
+    let c2 = T::of(3.0) * (g1 - g0) - T::of(2.0) * m0 - m1;
+    let c3 = T::of(2.0) * (g0 - g1) + m0 + m1;
+    [0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875].iter().any(|&th| {
+        let th = T::of(th);
+        g0 + th * (m0 + th * (c2 + th * c3)) <= margin
+    })
+}
+
+impl<T: Real> Simulator<T> {
+    /// A simulation at rest at t = 0 whose internal steps divide `h` (s) evenly.
+    pub fn new(params: &Params, h: f64) -> Result<Self, ParamError> {
+        let model = Model::<T>::new(params, h)?;
+        if model.params.friction_law != FrictionLaw::Coulomb {
+            let substeps = model.h.as_f64() * smoothed_stiffness(&model.params);
+            if !(substeps <= MAX_RK4_SUBSTEPS) {
+                return Err(ParamError::MustBePositive {
+                    name: "smoothing",
+                    value: -model.params.smoothing,
+                });
+            }
+        }
+        let mut sim = Simulator {
+            model,
+            s: Self::rest_state(),
+        };
+        sim.reset();
+        Ok(sim)
+    }
+
+    fn rest_state() -> State<T> {
+        State {
+            x: [T::zero(); N],
+            mode: Mode::Free,
+            t: T::zero(),
+            pulse_active: false,
+            ub: T::zero(),
+            vb: T::zero(),
+            peak: [T::zero(); 2],
+            dissipated: T::zero(),
+            events: 0,
+            overflows: 0,
+            window_left: T::zero(),
+            window_events: 0,
+            just_switched: false,
+        }
+    }
+
+    /// Back to rest at t = 0 with the same parameters.
+    pub fn reset(&mut self) {
+        self.s = Self::rest_state();
+        self.s.x[ONE] = T::one();
+        match self.model.params.excitation {
+            Excitation::VersedSine => {
+                self.s.x[HC] = T::one();
+                self.s.pulse_active = self.model.tp > T::zero();
+                if !self.s.pulse_active {
+                    self.s.x[HC] = T::zero();
+                }
+            }
+            Excitation::External => {}
+        }
+        self.s.mode = if self.model.has_modes() {
+            Mode::Stick
+        } else {
+            Mode::Free
+        };
+        // The mass rests on the base before t = 0; the pulse's initial jerk may break it loose.
+        self.reconsider_stick();
+    }
+
+    pub fn params(&self) -> &Params {
+        &self.model.params
+    }
+
+    /// Internal step, s.
+    pub fn internal_step(&self) -> T {
+        self.model.h
+    }
+
+    /// Current time, s.
+    pub fn time(&self) -> T {
+        self.s.t
+    }
+
+    pub fn mode(&self) -> Mode {
+        self.s.mode
+    }
+
+    /// Steps whose transitions exceeded [`MAX_EVENTS_PER_STEP`].
+    pub fn event_overflows(&self) -> u32 {
+        self.s.overflows
+    }
+
+    /// The dynamic state, for saving and restoring (FMU state, firmware).
+    pub fn state(&self) -> State<T> {
+        self.s
+    }
+
+    /// Restores a state taken from a simulator with the same parameters.
+    /// Rejects one that is not finite or whose mode is impossible for these parameters.
+    pub fn set_state(&mut self, s: &State<T>) -> Result<(), StepError> {
+        let finite =
+            s.x.iter()
+                .chain(s.peak.iter())
+                .chain([s.t, s.ub, s.vb, s.dissipated, s.window_left].iter())
+                .all(|v| v.is_finite());
+        let mode_ok = match s.mode {
+            Mode::Free => !self.model.has_modes(),
+            _ => self.model.has_modes(),
+        };
+        if !finite || !mode_ok || s.x[ONE] != T::one() || s.t < T::zero() {
+            return Err(StepError::BadInput);
+        }
+        self.s = *s;
+        Ok(())
+    }
+
+    /// Changes the kinetic friction force F (N) during a run (semi-active friction).
+    pub fn set_friction(&mut self, f: f64) -> Result<(), ParamError> {
+        let had_modes = self.model.has_modes();
+        let mut model = self.model.clone();
+        model.set_friction(f)?;
+        self.model = model;
+        match (had_modes, self.model.has_modes()) {
+            (true, false) => self.s.mode = Mode::Free,
+            (false, true) => {
+                // Friction switched on: the mass sticks if it happens to be at rest, else slides.
+                let v = self.s.x[self.model.fv];
+                self.s.mode = if v > T::zero() {
+                    Mode::SlipPos
+                } else if v < T::zero() {
+                    Mode::SlipNeg
+                } else {
+                    Mode::Stick
+                };
+                if self.s.mode == Mode::Stick {
+                    self.reconsider_stick();
+                }
+            }
+            _ => {
+                if self.s.mode == Mode::Stick {
+                    self.reconsider_stick();
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Sets the held external base acceleration (m/s²) before the first step, so that the
+    /// outputs at t = 0 and the initial stick decision use it. Ignored for the pulse.
+    pub fn set_base_acceleration(&mut self, a: T) -> Result<(), StepError> {
+        if !a.is_finite() {
+            return Err(StepError::BadInput);
+        }
+        if self.model.params.excitation == Excitation::External {
+            self.s.x[HC] = a;
+            self.s.x[HS] = T::zero();
+            if self.s.t == T::zero() && self.s.events == 0 && self.model.has_modes() {
+                self.s.mode = Mode::Stick;
+                self.reconsider_stick();
+            } else if self.s.t == T::zero() && self.s.events == 1 && self.s.x[self.model.fv] == T::zero() {
+                // Still at rest at t = 0: decide the breakaway again for the new value.
+                self.s.events = 0;
+                self.s.mode = Mode::Stick;
+                self.reconsider_stick();
+            }
+        }
+        Ok(())
+    }
+
+    /// One internal-sized step of the versed-sine pulse, or of a held external input.
+    pub fn step(&mut self) {
+        let a = self.s.x[HC];
+        let _ = self.advance(self.model.h, a, a);
+    }
+
+    /// Advances by `dt` (s). For external excitation the base acceleration goes linearly from
+    /// `a_start` to `a_end` (m/s²) over the step (equal values: held); the pulse ignores them.
+    pub fn advance(&mut self, dt: T, a_start: T, a_end: T) -> Result<(), StepError> {
+        self.advance_inner(dt, a_start, a_end, false).map(|_| ())
+    }
+
+    /// Like [`Simulator::advance`] but returns at the first transition (FMI 3.0 early return).
+    pub fn advance_until_event(&mut self, dt: T, a_start: T, a_end: T) -> Result<Advance<T>, StepError> {
+        self.advance_inner(dt, a_start, a_end, true)
+    }
+
+    fn advance_inner(&mut self, dt: T, a_start: T, a_end: T, stop_at_event: bool) -> Result<Advance<T>, StepError> {
+        if !(dt.is_finite() && dt > T::zero()) {
+            return Err(StepError::BadStep);
+        }
+        if !(a_start.is_finite() && a_end.is_finite()) {
+            return Err(StepError::BadInput);
+        }
+        if self.model.params.excitation == Excitation::External {
+            let slope = (a_end - a_start) / dt;
+            if !slope.is_finite() {
+                return Err(StepError::BadInput);
+            }
+            if self.s.t == T::zero() && self.s.x[HC] != a_start {
+                self.set_base_acceleration(a_start)?;
+            }
+            self.s.x[HC] = a_start;
+            self.s.x[HS] = slope;
+        }
+        let t_end = self.s.t + dt;
+        let tiny = T::EPS * T::of(64.0);
+        let h = self.model.h;
+        let mut done = T::zero();
+        loop {
+            let remaining = dt - done;
+            if remaining <= dt * tiny {
+                break;
+            }
+            let mut tau = if remaining <= h * (T::one() + tiny) {
+                remaining
+            } else {
+                h
+            };
+            let mut pulse_end = false;
+            if self.s.pulse_active {
+                let to_end = self.model.tp - self.s.t;
+                if to_end <= tau * (T::one() + tiny) {
+                    tau = to_end.max(T::zero());
+                    pulse_end = true;
+                }
+            }
+            if self.s.window_left <= T::zero() {
+                self.s.window_left = h;
+                self.s.window_events = 0;
+            }
+            let (advanced, event) = if tau > T::zero() {
+                self.segment(tau)
+            } else {
+                (T::zero(), None)
+            };
+            done += advanced;
+            self.s.t += advanced;
+            self.s.window_left -= advanced;
+            let event = match event {
+                Some(e) => Some(e),
+                None if pulse_end => {
+                    self.s.t = self.model.tp;
+                    self.end_pulse()
+                }
+                None => None,
+            };
+            if let (true, Some(e)) = (stop_at_event, event) {
+                return Ok(Advance {
+                    advanced: done,
+                    event: Some(e),
+                });
+            }
+        }
+        self.s.t = t_end;
+        Ok(Advance {
+            advanced: dt,
+            event: None,
+        })
+    }
+
+    /// Advances up to `tau` ≤ h in the current mode; stops early at a transition.
+    fn segment(&mut self, tau: T) -> (T, Option<Event<T>>) {
+        if self.model.params.friction_law != FrictionLaw::Coulomb {
+            self.rk4(tau);
+            return (tau, None);
+        }
+        let watch = self.model.has_modes() && self.s.window_events < MAX_EVENTS_PER_STEP;
+        if self.model.has_modes() && !watch {
+            self.s.overflows = self.s.overflows.saturating_add(1);
+            // Count once per exhausted step.
+            self.s.window_events = MAX_EVENTS_PER_STEP + 1;
+        }
+        let x = Vector::from(self.s.x);
+        if tau == self.model.h && !self.s.just_switched {
+            let xn = self.model.phi(self.s.mode) * x;
+            if !(watch && self.may_transition(&x, &xn, tau)) && !self.may_have_extremum(&x, &xn, tau) {
+                self.accept(&x, &xn, tau);
+                return (tau, None);
+            }
+        }
+        self.taylor_segment(&x, tau, watch)
+    }
+
+    /// Event function g (≥ 0 while the mode holds) and its slope at x, for each watched row.
+    fn event_values(&self, x: &Vector<T>) -> [(T, T); 2] {
+        let m = &self.model;
+        match self.s.mode {
+            Mode::SlipPos | Mode::SlipNeg => {
+                let sg = T::of(self.s.mode.sigma());
+                let g = (sg * x[m.fv], sg * row_dot(m.a(self.s.mode), m.fv, x));
+                [g, g]
+            }
+            Mode::Stick => {
+                let f = dot(&m.r_stick, x);
+                let fd = dot(&m.r_stick_dot, x);
+                [(m.f_static - f, -fd), (m.f_static + f, fd)]
+            }
+            Mode::Free => [(T::one(), T::zero()); 2],
+        }
+    }
+
+    fn may_transition(&self, x0: &Vector<T>, x1: &Vector<T>, tau: T) -> bool {
+        let a = self.event_values(x0);
+        let b = self.event_values(x1);
+        (0..2).any(|i| may_reach_zero(a[i].0, a[i].1, b[i].0, b[i].1, tau))
+    }
+
+    /// Base velocity (m/s) at the start of a segment and at its end after `tau`.
+    fn base_velocity(&self, x0: &Vector<T>, x1: &Vector<T>, tau: T) -> (T, T) {
+        match self.model.params.excitation {
+            Excitation::VersedSine if self.s.pulse_active => {
+                let k = self.model.half_u * self.model.omega;
+                (k * x0[HS], k * x1[HS])
+            }
+            Excitation::VersedSine => (T::zero(), T::zero()),
+            Excitation::External => {
+                let vb = self.s.vb;
+                (vb, vb + x0[HC] * tau + x0[HS] * tau * tau * T::of(0.5))
+            }
+        }
+    }
+
+    /// Does an absolute velocity change sign (an extremum of |x1| or |x2|) inside the step?
+    fn may_have_extremum(&self, x0: &Vector<T>, x1: &Vector<T>, tau: T) -> bool {
+        let (vb0, vb1) = self.base_velocity(x0, x1, tau);
+        let dofs = if self.model.params.dofs() == 2 {
+            &[V1, V2][..]
+        } else {
+            &[V1][..]
+        };
+        dofs.iter()
+            .any(|&v| ((x0[v] + vb0) < T::zero()) != ((x1[v] + vb1) < T::zero()))
+    }
+
+    /// Absolute base displacement (m) for a state at the current segment start.
+    fn base_displacement(&self, x: &Vector<T>) -> T {
+        match self.model.params.excitation {
+            Excitation::VersedSine if self.s.pulse_active => self.model.half_u * (x[ONE] - x[HC]),
+            Excitation::VersedSine => T::zero(),
+            Excitation::External => self.s.ub,
+        }
+    }
+
+    /// Takes the segment's end state: friction work, external base motion, peaks.
+    fn accept(&mut self, x0: &Vector<T>, x1: &Vector<T>, tau: T) {
+        let m = &self.model;
+        let sg = T::of(self.s.mode.sigma());
+        if sg != T::zero() {
+            // Slip direction is fixed within the segment, so the work is σF·Δz exactly.
+            self.s.dissipated += m.f_kin * sg * (x1[m.fz] - x0[m.fz]);
+        }
+        if m.params.excitation == Excitation::External {
+            let (c, s) = (x0[HC], x0[HS]);
+            let half = T::of(0.5);
+            self.s.ub += tau * (self.s.vb + tau * (c * half + s * tau / T::of(6.0)));
+            self.s.vb += tau * (c + s * tau * half);
+        }
+        self.s.x = (*x1).into();
+        self.s.just_switched = false;
+        let u = self.base_displacement(x1);
+        self.s.peak[0] = self.s.peak[0].max((x1[Z1] + u).abs());
+        if m.params.dofs() == 2 {
+            self.s.peak[1] = self.s.peak[1].max((x1[Z2] + u).abs());
+        }
+    }
+
+    /// The step by the Taylor series of the exact flow: locates the first transition and the
+    /// extrema of |x1|, |x2| inside it.
+    fn taylor_segment(&mut self, x: &Vector<T>, tau: T, watch: bool) -> (T, Option<Event<T>>) {
+        let n = T::TAYLOR_TERMS;
+        let a = *self.model.a(self.s.mode);
+        let mut u = [Vector::<T>::zeros(); crate::scalar::MAX_TAYLOR_TERMS + 1];
+        u[0] = *x;
+        for k in 1..=n {
+            u[k] = (a * u[k - 1]) / T::of(k as f64);
+        }
+        let row = |e: &Vector<T>, konst: T| {
+            let mut p = Poly::zero(n);
+            for k in 0..=n {
+                p.c[k] = dot(e, &u[k]);
+            }
+            p.c[0] += konst;
+            p
+        };
+        let m = &self.model;
+        let mut event_at: Option<T> = None;
+        if watch {
+            let mut rows = [(Vector::<T>::zeros(), T::zero()); 2];
+            let count = match self.s.mode {
+                Mode::SlipPos | Mode::SlipNeg => {
+                    rows[0].0[m.fv] = T::of(self.s.mode.sigma());
+                    1
+                }
+                Mode::Stick => {
+                    rows[0] = (-m.r_stick, m.f_static);
+                    rows[1] = (m.r_stick, m.f_static);
+                    2
+                }
+                Mode::Free => 0,
+            };
+            for (e, konst) in rows.iter().take(count) {
+                let mut p = row(e, *konst);
+                if self.s.just_switched {
+                    // Grazing restart: the event value is zero (and, with Fs = F, so is its
+                    // slope); rounding must neither start below zero nor dive at once.
+                    p.c[0] = p.c[0].max(T::zero());
+                    if p.c[0] == T::zero() {
+                        p.c[1] = p.c[1].max(T::zero());
+                    }
+                }
+                if let Some(r) = p.first_descent(tau) {
+                    event_at = Some(event_at.map_or(r, |e: T| e.min(r)));
+                }
+            }
+        }
+        let t_stop = event_at.unwrap_or(tau);
+
+        // Extrema of the absolute displacements within [0, t_stop].
+        let mut base = Poly::zero(n);
+        match m.params.excitation {
+            Excitation::VersedSine if self.s.pulse_active => {
+                for k in 0..=n {
+                    base.c[k] = m.half_u * (u[k][ONE] - u[k][HC]);
+                }
+            }
+            Excitation::VersedSine => {}
+            Excitation::External => {
+                base.c[0] = self.s.ub;
+                base.c[1] = self.s.vb;
+                base.c[2] = x[HC] * T::of(0.5);
+                base.c[3] = x[HS] / T::of(6.0);
+            }
+        }
+        let dofs = m.params.dofs();
+        let mut peaks = self.s.peak;
+        for (i, z) in [Z1, Z2].iter().take(dofs).enumerate() {
+            let mut p = base;
+            for k in 0..=n {
+                p.c[k] += u[k][*z];
+            }
+            let peak = &mut peaks[i];
+            p.derivative()
+                .for_each_sign_change(t_stop, |r| *peak = peak.max(p.eval(r).abs()));
+        }
+        self.s.peak = peaks;
+
+        let mut xn = u[n];
+        for k in (0..n).rev() {
+            xn = xn * t_stop + u[k];
+        }
+        xn[ONE] = T::one();
+        if !self.s.pulse_active && m.params.excitation == Excitation::VersedSine {
+            xn[HC] = T::zero();
+            xn[HS] = T::zero();
+        }
+        let from = self.s.mode;
+        self.accept(x, &xn, t_stop);
+        match event_at {
+            None => (tau, None),
+            Some(_) => {
+                let to = match from {
+                    Mode::SlipPos | Mode::SlipNeg => {
+                        let fv = self.model.fv;
+                        self.s.x[fv] = T::zero();
+                        self.mode_at_rest()
+                    }
+                    _ => {
+                        // Stick broke: slide the way the needed force points.
+                        let f = dot(&self.model.r_stick, &Vector::from(self.s.x));
+                        if f > T::zero() {
+                            Mode::SlipPos
+                        } else {
+                            Mode::SlipNeg
+                        }
+                    }
+                };
+                (t_stop, Some(self.switch(from, to)))
+            }
+        }
+    }
+
+    fn switch(&mut self, from: Mode, to: Mode) -> Event<T> {
+        self.s.mode = to;
+        self.s.events = self.s.events.saturating_add(1);
+        self.s.window_events = self.s.window_events.saturating_add(1);
+        self.s.just_switched = true;
+        Event {
+            time: self.s.t,
+            from,
+            to,
+        }
+    }
+
+    /// The mode of a friction mass at rest relative to the base: stick if the needed force is
+    /// within Fs (and not about to exceed it), else slide the way it points.
+    fn mode_at_rest(&self) -> Mode {
+        let x = Vector::from(self.s.x);
+        let f = dot(&self.model.r_stick, &x);
+        let fd = dot(&self.model.r_stick_dot, &x);
+        let fs = self.model.f_static;
+        let at_limit = f.abs() >= fs * (T::one() - T::EPS * T::of(64.0));
+        if f.abs() > fs || (at_limit && f * fd > T::zero()) {
+            if f > T::zero() {
+                Mode::SlipPos
+            } else {
+                Mode::SlipNeg
+            }
+        } else {
+            Mode::Stick
+        }
+    }
+
+    /// After a jump of the base acceleration (t = 0, pulse end) a stuck mass may break loose.
+    fn reconsider_stick(&mut self) -> Option<Event<T>> {
+        if self.s.mode != Mode::Stick {
+            return None;
+        }
+        let to = self.mode_at_rest();
+        (to != Mode::Stick).then(|| self.switch(Mode::Stick, to))
+    }
+
+    fn end_pulse(&mut self) -> Option<Event<T>> {
+        self.s.pulse_active = false;
+        self.s.x[HC] = T::zero();
+        self.s.x[HS] = T::zero();
+        self.reconsider_stick()
+    }
+
+    /// Smoothed friction laws: classical RK4 with sub-steps short enough for their stiffness.
+    fn rk4(&mut self, tau: T) {
+        let m = &self.model;
+        let stiff = smoothed_stiffness(&m.params);
+        let n = libm::ceil(tau.as_f64() * stiff).clamp(1.0, MAX_RK4_SUBSTEPS);
+        let hs = tau / T::of(n);
+        let (fv, fm, fk) = (m.fv, m.fm, m.f_kin);
+        let a_s = T::of(m.params.smoothing);
+        let law = m.params.friction_law;
+        let friction = move |v: T| -> T {
+            let arg = a_s * v;
+            fk * match law {
+                FrictionLaw::Tanh => arg.tanh(),
+                _ => arg.erf(),
+            }
+        };
+        let a = m.a_free;
+        // Derivative of the state and of the friction work.
+        let f = |x: &Vector<T>| -> (Vector<T>, T) {
+            let fr = friction(x[fv]);
+            let mut d = a * x;
+            d[fv] -= fr / fm;
+            (d, fr * x[fv])
+        };
+        let two = T::of(2.0);
+        let sixth = T::one() / T::of(6.0);
+        for _ in 0..(n as u32) {
+            let x0 = Vector::from(self.s.x);
+            let (k1, w1) = f(&x0);
+            let (k2, w2) = f(&(x0 + k1 * (hs / two)));
+            let (k3, w3) = f(&(x0 + k2 * (hs / two)));
+            let (k4, w4) = f(&(x0 + k3 * hs));
+            let mut x1 = x0 + (k1 + k2 * two + k3 * two + k4) * (hs * sixth);
+            x1[ONE] = T::one();
+            self.s.dissipated += (w1 + w2 * two + w3 * two + w4) * (hs * sixth);
+            self.accept(&x0, &x1, hs);
+        }
+    }
+
+    /// Every output at the current time.
+    pub fn outputs(&self) -> Outputs<T> {
+        let m = &self.model;
+        let x = Vector::from(self.s.x);
+        let (xb, vb, ab) = match m.params.excitation {
+            Excitation::VersedSine if self.s.pulse_active => {
+                (m.half_u * (T::one() - x[HC]), m.half_u * m.omega * x[HS], m.amp * x[HC])
+            }
+            Excitation::VersedSine => (T::zero(), T::zero(), T::zero()),
+            Excitation::External => (self.s.ub, self.s.vb, x[HC]),
+        };
+        let a_mat = m.a(self.s.mode);
+        let accel = |v: usize| row_dot(a_mat, v, &x) + ab;
+        let friction = match self.s.mode {
+            Mode::SlipPos => -m.f_kin,
+            Mode::SlipNeg => m.f_kin,
+            Mode::Stick => -dot(&m.r_stick, &x),
+            Mode::Free if m.params.friction_law != FrictionLaw::Coulomb => {
+                let arg = T::of(m.params.smoothing) * x[m.fv];
+                -m.f_kin
+                    * if m.params.friction_law == FrictionLaw::Tanh {
+                        arg.tanh()
+                    } else {
+                        arg.erf()
+                    }
+            }
+            Mode::Free => T::zero(),
+        };
+        let (mut a1, mut a2) = (accel(V1), accel(V2));
+        let two = m.params.dofs() == 2;
+        if self.model.params.friction_law != FrictionLaw::Coulomb {
+            // The mode matrix holds no friction for the smoothed laws: add it.
+            let fa = friction / m.fm;
+            if two {
+                a2 += fa;
+            } else {
+                a1 += fa;
+            }
+        }
+        let zero = T::zero();
+        Outputs {
+            x_base: xb,
+            v_base: vb,
+            a_base: ab,
+            x1: x[Z1] + xb,
+            v1: x[V1] + vb,
+            a1,
+            x2: if two { x[Z2] + xb } else { zero },
+            v2: if two { x[V2] + vb } else { zero },
+            a2: if two { a2 } else { zero },
+            friction_force: friction,
+            stuck: self.s.mode == Mode::Stick,
+            peak_x1: self.s.peak[0],
+            peak_x2: self.s.peak[1],
+            dissipated_energy: self.s.dissipated,
+            events: self.s.events,
+        }
+    }
+}
+
+/// Largest rate (1/s) of the smoothed friction law: its slope F·a·(2/√π or 1) over the mass.
+fn smoothed_stiffness(p: &Params) -> f64 {
+    let m = if p.dofs() == 2 { p.m2 } else { p.m1 };
+    let slope = match p.friction_law {
+        FrictionLaw::Erf => 2.0 / libm::sqrt(core::f64::consts::PI),
+        _ => 1.0,
+    };
+    p.F * p.smoothing * slope / m
+}
