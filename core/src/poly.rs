@@ -3,10 +3,13 @@
 
 use crate::scalar::{Real, MAX_TAYLOR_TERMS};
 
-/// Coefficients c[0] + c[1] τ + … + c[n] τⁿ.
+/// Coefficients c[0] + c[1] τ + … + c[n] τⁿ, with the magnitudes `mag[k]` of the terms each
+/// coefficient was summed from (so that cancellation, e.g. Fs − f_req near a touch, is seen in
+/// the rounding bound).
 #[derive(Clone, Copy, Debug)]
 pub struct Poly<T: Real> {
     pub c: [T; MAX_TAYLOR_TERMS + 1],
+    pub mag: [T; MAX_TAYLOR_TERMS + 1],
     pub n: usize,
 }
 
@@ -20,6 +23,7 @@ impl<T: Real> Poly<T> {
     pub fn zero(n: usize) -> Self {
         Poly {
             c: [T::zero(); MAX_TAYLOR_TERMS + 1],
+            mag: [T::zero(); MAX_TAYLOR_TERMS + 1],
             n: n.min(MAX_TAYLOR_TERMS),
         }
     }
@@ -32,20 +36,25 @@ impl<T: Real> Poly<T> {
         let at = t.abs();
         for k in (0..=self.n).rev() {
             v = v * t + self.c[k];
-            s = s * at + self.c[k].abs();
+            s = s * at + self.c[k].abs().max(self.mag[k]);
         }
         (v, s)
     }
 
     #[inline]
     pub fn eval(&self, t: T) -> T {
-        self.eval_with_scale(t).0
+        let mut v = T::zero();
+        for k in (0..=self.n).rev() {
+            v = v * t + self.c[k];
+        }
+        v
     }
 
     pub fn derivative(&self) -> Self {
         let mut d = Poly::zero(self.n.saturating_sub(1));
         for k in 1..=self.n {
             d.c[k - 1] = self.c[k] * T::of(k as f64);
+            d.mag[k - 1] = self.mag[k] * T::of(k as f64);
         }
         d
     }

@@ -479,8 +479,10 @@ impl<T: Real> Simulator<T> {
             let mut p = Poly::zero(n);
             for k in 0..=n {
                 p.c[k] = dot(e, &u[k]);
+                p.mag[k] = e.abs().dot(&u[k].abs());
             }
             p.c[0] += konst;
+            p.mag[0] += konst.abs();
             p
         };
         let m = &self.model;
@@ -538,6 +540,7 @@ impl<T: Real> Simulator<T> {
             let mut p = base;
             for k in 0..=n {
                 p.c[k] += u[k][*z];
+                p.mag[k] = p.mag[k].max(u[k][*z].abs());
             }
             let peak = &mut peaks[i];
             p.derivative()

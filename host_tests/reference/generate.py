@@ -338,7 +338,8 @@ def simulate(model, stop, rtol=1e-12, atol_factor=1e-13):
                 y_end = Model.taylor_eval(D, tb - t)
                 for g, _, sgn, kind in term:
                     gv = sgn * g(tb, y_end)
-                    if gv < -1e3 * model.ftol:
+                    tol = 1e3 * (model.vtol if kind == "slip_end" else model.ftol)
+                    if gv < -tol:
                         raise RuntimeError(f"event {kind} inside final Taylor piece at t={t}")
                 segs.append(Segment(mode, phase, t, tb, tb, D, None, y_end))
                 note_peak(tb, y_end)
@@ -350,13 +351,11 @@ def simulate(model, stop, rtol=1e-12, atol_factor=1e-13):
             t1 = t + h
             y1 = Model.taylor_eval(D, h)
             for g, _, sgn, kind in term:
-                for frac in (0.5, 1.0):
-                    tt = t + frac * h
-                    gv = sgn * g(tt, Model.taylor_eval(D, frac * h))
-                    if frac == 1.0 and not gv > 0.0:
-                        raise RuntimeError(
-                            f"mode {MODE_NAME[mode]} at t={t}: event {kind} not cleared "
-                            f"after step-off (g={gv!r}); genuine ultra-short mode?")
+                gv = sgn * g(t1, y1)
+                if not gv > 0.0:
+                    raise RuntimeError(
+                        f"mode {MODE_NAME[mode]} at t={t}: event {kind} not cleared "
+                        f"after step-off (g={gv!r}); genuine ultra-short mode?")
             ev_funcs, ev_info = [], []
 
             def add_event(g, terminal, direction, info):
@@ -498,6 +497,11 @@ def case_list():
           F=2.0, static_friction_ratio=1.0, **sd),
         c("tdof_grazing", "2DOF defaults with F=2 (Fs=F), run 3 Tp", 3,
           configuration=2, F=2.0),
+        # Extra (not in the original list): a stuck mass broken loose by the
+        # jump of a_b at Tp (f_req(Tp-) = 1.58 inside the cone, f_req(Tp+) =
+        # 3.39 > Fs = 3.35).  Also exercises an explicit pulse_duration.
+        c("tdof_tp_breakaway", "2DOF defaults, F=3.35, Tp = T1/2 explicit: stick->slip+ at Tp",
+          2, configuration=2, F=3.35, pulse_duration=0.5 * first_period(DEFAULTS)),
     ]
 
 
@@ -641,16 +645,47 @@ def check(cases, results):
               f"peak_x2/U={s['peak_x2_over_U']:.12f}")
 
 
+def sweep(count, seed=7):
+    """Robustness sweep: random parameter sets (both configurations, Fs == F
+    often), each solved at two tolerance levels; the event sequences must
+    agree and the solver must not raise."""
+    import random
+    rnd = random.Random(seed)
+    bad = 0
+    for _ in range(count):
+        cfg = rnd.choice([1, 2])
+        p = dict(DEFAULTS, configuration=cfg, m2=rnd.choice([0.1, 0.5, 1.0]),
+                 k2=rnd.choice([0.4, 2.5, 10.0, 50.0, 250.0]), c1=rnd.choice([0.0, 0.05]),
+                 c2=rnd.choice([0.0, 0.02]), F=rnd.uniform(0.0, 6.0),
+                 static_friction_ratio=rnd.choice([1.0, 1.0, 1.2, 1.5]))
+        tp = first_period(p)
+        case = dict(id="sweep", params=p, stop_time=3 * tp, output_interval=tp)
+        try:
+            _, r1, _ = run_case(case)
+            _, r2, _ = run_case(case, rtol=1e-13, atol_factor=1e-14)
+            if r1["trans_k"] != r2["trans_k"] or abs(r1["peak"][0] - r2["peak"][0]) > 1e-9 * p["pulse_amplitude"]:
+                bad += 1
+                print("MISMATCH", p)
+        except Exception as exc:   # report and go on
+            bad += 1
+            print("ERROR", p, exc)
+    print(f"sweep: {count} random cases, {bad} failures")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true",
                     help="also rerun at tighter tolerances and verify sdof_F0 analytically")
+    ap.add_argument("--sweep", type=int, default=0, metavar="N",
+                    help="also run N random parameter sets as a robustness test")
     ap.add_argument("--outdir", default=HERE)
     args = ap.parse_args()
     print(f"numpy {np.__version__}, scipy {scipy.__version__}, python {sys.version.split()[0]}")
     cases, results = write_all(args.outdir)
     if args.check:
         check(cases, results)
+    if args.sweep:
+        sweep(args.sweep)
 
 
 if __name__ == "__main__":

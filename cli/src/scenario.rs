@@ -1,0 +1,205 @@
+//! What to simulate: parameters by their shared names, the time grid and an optional
+//! external base-acceleration signal.
+
+use anyhow::{anyhow, bail, Context, Result};
+use isolator_core::{param_index, Excitation, ParamKind, Params, PARAMETERS};
+use std::path::Path;
+
+/// A base-acceleration signal a_in(t), m/s², linear between samples and held after the last.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InputSignal {
+    pub time: Vec<f64>,
+    pub a_in: Vec<f64>,
+}
+
+impl InputSignal {
+    /// Reads a CSV with a header naming the columns `time` and `a_in` (any order, other
+    /// columns ignored; `#` comment lines allowed).
+    pub fn read_csv(path: &Path) -> Result<Self> {
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("cannot read input file {}", path.display()))?;
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
+        let (_, header) = lines
+            .next()
+            .ok_or_else(|| anyhow!("{}: empty file, expected a header `time,a_in`", path.display()))?;
+        let cols: Vec<&str> = header.split(',').map(|c| c.trim().trim_matches('"')).collect();
+        let find = |name: &str| {
+            cols.iter().position(|c| *c == name).ok_or_else(|| {
+                anyhow!(
+                    "{}: no column `{name}` in the header `{header}` (expected `time,a_in`)",
+                    path.display()
+                )
+            })
+        };
+        let (it, ia) = (find("time")?, find("a_in")?);
+        let mut sig = InputSignal {
+            time: vec![],
+            a_in: vec![],
+        };
+        for (n, line) in lines {
+            let fields: Vec<&str> = line.split(',').collect();
+            let get = |i: usize, name: &str| -> Result<f64> {
+                let s = fields.get(i).map(|s| s.trim()).unwrap_or("");
+                let v: f64 = s
+                    .parse()
+                    .map_err(|_| anyhow!("{}:{}: {name} `{s}` is not a number", path.display(), n + 1))?;
+                if !v.is_finite() {
+                    bail!("{}:{}: {name} `{s}` is not finite", path.display(), n + 1);
+                }
+                Ok(v)
+            };
+            let t = get(it, "time")?;
+            if let Some(&last) = sig.time.last() {
+                if t <= last {
+                    bail!(
+                        "{}:{}: time {t} does not increase (previous {last})",
+                        path.display(),
+                        n + 1
+                    );
+                }
+            }
+            sig.time.push(t);
+            sig.a_in.push(get(ia, "a_in")?);
+        }
+        if sig.time.is_empty() {
+            bail!("{}: no samples after the header", path.display());
+        }
+        Ok(sig)
+    }
+
+    /// a_in at time t (linear between samples, held outside them).
+    pub fn at(&self, t: f64) -> f64 {
+        let i = self.time.partition_point(|&s| s <= t);
+        if i == 0 {
+            return self.a_in[0];
+        }
+        if i == self.time.len() {
+            return self.a_in[i - 1];
+        }
+        let (t0, t1) = (self.time[i - 1], self.time[i]);
+        let w = (t - t0) / (t1 - t0);
+        self.a_in[i - 1] + w * (self.a_in[i] - self.a_in[i - 1])
+    }
+
+    /// Sample times strictly inside (t0, t1): where the signal's slope changes.
+    pub fn breakpoints(&self, t0: f64, t1: f64) -> impl Iterator<Item = f64> + '_ {
+        let i = self.time.partition_point(|&s| s <= t0);
+        self.time[i..].iter().copied().take_while(move |&s| s < t1)
+    }
+}
+
+/// A complete simulation request.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    pub params: Params,
+    /// End time, s (≥ 0).
+    pub stop_time: f64,
+    /// Spacing of the output rows, s (> 0).
+    pub output_interval: f64,
+    pub input: Option<InputSignal>,
+}
+
+/// Applies `NAME=VALUE` assignments (the shared parameter names) to `params`.
+pub fn apply_sets(params: &mut Params, sets: &[String]) -> Result<()> {
+    for s in sets {
+        let (name, value) = s
+            .split_once('=')
+            .ok_or_else(|| anyhow!("--set `{s}`: expected NAME=VALUE, for example --set F=3.1"))?;
+        let (name, value) = (name.trim(), value.trim());
+        let i = param_index(name).ok_or_else(|| {
+            let known: Vec<&str> = PARAMETERS.iter().map(|p| p.name).collect();
+            anyhow!(
+                "--set {s}: unknown parameter `{name}`; known parameters: {}",
+                known.join(", ")
+            )
+        })?;
+        let v = parse_value(i, value).with_context(|| format!("--set {s}"))?;
+        params.set_index(i, v).map_err(|e| anyhow!("--set {s}: {e}"))?;
+    }
+    Ok(())
+}
+
+/// A number, or for an enumeration also its option name (`--set friction_law=Erf`).
+fn parse_value(i: usize, value: &str) -> Result<f64> {
+    if let ParamKind::Enumeration(opts) = PARAMETERS[i].kind {
+        if let Some((v, _, _)) = opts.iter().find(|(_, n, _)| n.eq_ignore_ascii_case(value)) {
+            return Ok(*v as f64);
+        }
+    }
+    value.parse::<f64>().map_err(|_| anyhow!("`{value}` is not a number"))
+}
+
+impl Scenario {
+    /// Builds and checks a scenario; every message names the option or parameter at fault.
+    /// Without a stop time the run ends with the pulse; without an interval it has 1000 steps.
+    pub fn new(
+        sets: &[String],
+        stop_time: Option<f64>,
+        output_interval: Option<f64>,
+        input: Option<&Path>,
+    ) -> Result<Self> {
+        let mut params = Params::default();
+        apply_sets(&mut params, sets)?;
+        params.validate().map_err(|e| anyhow!("{e}"))?;
+        let input = input.map(InputSignal::read_csv).transpose()?;
+        let stop_time = match (stop_time, params.excitation) {
+            (Some(t), _) => t,
+            (None, Excitation::VersedSine) => params.effective_pulse_duration(),
+            (None, Excitation::External) => {
+                bail!("--stop-time is needed with excitation = 0 (there is no pulse to end with)")
+            }
+        };
+        let output_interval = output_interval.unwrap_or(stop_time / 1000.0);
+        let sc = Scenario {
+            params,
+            stop_time,
+            output_interval,
+            input,
+        };
+        sc.check()?;
+        Ok(sc)
+    }
+
+    pub fn check(&self) -> Result<()> {
+        if !(self.stop_time.is_finite() && self.stop_time >= 0.0) {
+            bail!(
+                "--stop-time must be a finite number of seconds >= 0 (got {})",
+                self.stop_time
+            );
+        }
+        if !(self.output_interval.is_finite() && self.output_interval > 0.0) {
+            bail!(
+                "--output-interval must be a finite number of seconds > 0 (got {})",
+                self.output_interval
+            );
+        }
+        if self.stop_time / self.output_interval > 1e8 {
+            bail!("--stop-time / --output-interval gives more than 1e8 rows; choose a larger interval");
+        }
+        match (self.params.excitation, &self.input) {
+            (Excitation::External, None) => {
+                bail!("excitation = 0 (external base acceleration) needs --input PATH.csv with columns time,a_in")
+            }
+            (Excitation::VersedSine, Some(_)) => {
+                bail!("--input was given but excitation = 1 (internal pulse) ignores it; add --set excitation=0")
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// Output times 0, H, 2H, … up to and including the stop time.
+    pub fn output_times(&self) -> Vec<f64> {
+        let n = (self.stop_time / self.output_interval - 1e-9).ceil().max(0.0) as usize;
+        (0..=n)
+            .map(|k| (k as f64 * self.output_interval).min(self.stop_time))
+            .collect()
+    }
+
+    /// Base acceleration a_in at time t for external excitation (0 for the pulse).
+    pub fn a_in(&self, t: f64) -> f64 {
+        self.input.as_ref().map_or(0.0, |s| s.at(t))
+    }
+}

@@ -1,0 +1,182 @@
+//! `cargo xtask <command>`: the project's build, test and demo automation.
+//!
+//! - `demo`: the paper's headline cases on every backend, CSV and SVG under target/demo/
+//! - `test`: everything CI checks (format, clippy, all tests, the no_std target build)
+//! - `setup`: installs Debian packages, the rustup target and the Python venv
+
+mod setup;
+
+use anyhow::{bail, Context, Result};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+pub fn project_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives in the workspace")
+        .to_path_buf()
+}
+
+/// Runs a command in the project root, echoing it; fails if it fails.
+pub fn run(cmd: &mut Command) -> Result<()> {
+    if cmd.get_current_dir().is_none() {
+        cmd.current_dir(project_root());
+    }
+    eprintln!("+ {}", describe(cmd));
+    let status = cmd
+        .status()
+        .with_context(|| format!("cannot start {}", describe(cmd)))?;
+    if !status.success() {
+        bail!("`{}` failed ({status})", describe(cmd));
+    }
+    Ok(())
+}
+
+fn describe(cmd: &Command) -> String {
+    std::iter::once(cmd.get_program().to_string_lossy().into_owned())
+        .chain(cmd.get_args().map(|a| a.to_string_lossy().into_owned()))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+pub fn cargo() -> Command {
+    Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+}
+
+/// A named check of `cargo xtask test`, timed and counted.
+struct Checks {
+    passed: Vec<(String, f64)>,
+    failed: Vec<(String, String)>,
+}
+
+impl Checks {
+    fn run(&mut self, name: &str, f: impl FnOnce() -> Result<()>) {
+        eprintln!("\n=== {name}");
+        let t = Instant::now();
+        match f() {
+            Ok(()) => self.passed.push((name.into(), t.elapsed().as_secs_f64())),
+            Err(e) => {
+                eprintln!("FAILED {name}: {e:#}");
+                self.failed.push((name.into(), format!("{e:#}")))
+            }
+        }
+    }
+}
+
+fn test() -> Result<()> {
+    setup::all()?;
+    let mut c = Checks {
+        passed: vec![],
+        failed: vec![],
+    };
+    c.run("format (cargo fmt --check)", || {
+        run(cargo().args(["fmt", "--all", "--check"]))
+    });
+    c.run("clippy (warnings are errors)", || {
+        run(cargo().args(["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"]))
+    });
+    c.run("no_std core for thumbv7em-none-eabihf", || {
+        run(cargo().args([
+            "build",
+            "--release",
+            "-p",
+            "isolator-core",
+            "--target",
+            "thumbv7em-none-eabihf",
+        ]))
+    });
+    c.run("workspace tests (cargo test --release)", || {
+        run(cargo().args(["test", "--workspace", "--release"]))
+    });
+    eprintln!("\n=== summary");
+    for (n, s) in &c.passed {
+        eprintln!("  ok     {n} ({s:.1} s)");
+    }
+    for (n, e) in &c.failed {
+        eprintln!("  FAILED {n}: {e}");
+    }
+    println!("xtask: {} passed, {} failed", c.passed.len(), c.failed.len());
+    if !c.failed.is_empty() {
+        bail!("{} check(s) failed", c.failed.len());
+    }
+    Ok(())
+}
+
+fn demo() -> Result<()> {
+    let out = project_root().join("target/demo");
+    std::fs::create_dir_all(&out)?;
+    run(cargo().args(["build", "--release", "-p", "isolator-cli"]))?;
+    let isolator = project_root().join("target/release/isolator");
+    // The paper's headline cases: (label, --set list, published peak |x1| / u_mag).
+    let cases: &[(&str, &[&str], &str)] = &[
+        ("sdof_F0", &["configuration=1", "F=0"], "1.7 (analytic 1.70514)"),
+        ("sdof_F4", &["configuration=1", "F=4"], "0.99"),
+        ("sdof_F5", &["configuration=1", "F=5"], "1.0 (stuck)"),
+        ("tdof_k0.4_F0.6", &["k2=0.4", "F=0.6"], "1.56"),
+        ("tdof_k2.5_F3.1", &["k2=2.5", "F=3.1"], "(Table 1: F_opt = 3.1)"),
+    ];
+    println!("{:<16} {:>12} {:>8}  paper", "case", "peak_x1/U", "events");
+    for (name, sets, paper) in cases {
+        let csv = out.join(format!("{name}.csv"));
+        let mut cmd = Command::new(&isolator);
+        cmd.arg("simulate").arg("--backend").arg("native");
+        for s in *sets {
+            cmd.args(["--set", s]);
+        }
+        // Without --stop-time the run ends with the pulse (T_p = T1), in 1000 output steps.
+        let output = cmd
+            .arg("--csv")
+            .arg(&csv)
+            .arg("--plot")
+            .arg(out.join(format!("{name}.svg")))
+            .output()?;
+        if !output.status.success() {
+            bail!(
+                "isolator simulate failed for {name}: {}",
+                String::from_utf8_lossy(&output.stderr)
+            );
+        }
+        let text = String::from_utf8_lossy(&output.stdout);
+        let field = |key: &str| {
+            text.lines()
+                .find_map(|l| l.strip_prefix(key))
+                .unwrap_or("?")
+                .trim()
+                .to_string()
+        };
+        let ratio = field("peak_x1 =");
+        let ratio = ratio
+            .split('(')
+            .nth(1)
+            .and_then(|s| s.split_whitespace().next())
+            .unwrap_or("?")
+            .to_string();
+        println!("{name:<16} {ratio:>12} {:>8}  {paper}", field("events ="));
+    }
+    println!("CSV and SVG files are in {}", out.display());
+    Ok(())
+}
+
+fn main() -> std::process::ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let result = match args.first().map(String::as_str) {
+        Some("demo") => demo(),
+        Some("test") => test(),
+        Some("setup") => setup::all(),
+        _ => {
+            eprintln!("usage: cargo xtask <demo|test|setup>");
+            eprintln!("  demo   the paper's headline cases, printed beside the published values");
+            eprintln!("  test   format, clippy, every test, the no_std thumbv7em build");
+            eprintln!("  setup  install Debian packages, the rustup target and the Python venv");
+            return std::process::ExitCode::from(2);
+        }
+    };
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("xtask: error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
