@@ -60,7 +60,10 @@ pub struct State<T> {
     /// External excitation only: base displacement (m) and velocity (m/s).
     pub ub: T,
     pub vb: T,
-    pub peak: [T; 2],
+    /// Running peaks of |x1|, |x2| and |x1 − x2|, m.
+    pub peak: [T; 3],
+    /// Time spent stuck since t = 0, s.
+    pub stuck_time: T,
     pub dissipated: T,
     pub events: u32,
     pub overflows: u32,
@@ -135,7 +138,8 @@ impl<T: Real> Simulator<T> {
             pulse_active: false,
             ub: T::zero(),
             vb: T::zero(),
-            peak: [T::zero(); 2],
+            peak: [T::zero(); 3],
+            stuck_time: T::zero(),
             dissipated: T::zero(),
             events: 0,
             overflows: 0,
@@ -186,6 +190,16 @@ impl<T: Real> Simulator<T> {
         self.s.mode
     }
 
+    /// Largest |x1 − x2| since t = 0, m (0 in configuration 1).
+    pub fn peak_relative(&self) -> T {
+        self.s.peak[2]
+    }
+
+    /// Time the friction mass has spent stuck since t = 0, s.
+    pub fn stuck_time(&self) -> T {
+        self.s.stuck_time
+    }
+
     /// Steps whose transitions exceeded [`MAX_EVENTS_PER_STEP`].
     pub fn event_overflows(&self) -> u32 {
         self.s.overflows
@@ -202,7 +216,7 @@ impl<T: Real> Simulator<T> {
         let finite =
             s.x.iter()
                 .chain(s.peak.iter())
-                .chain([s.t, s.ub, s.vb, s.dissipated, s.window_left].iter())
+                .chain([s.t, s.ub, s.vb, s.dissipated, s.window_left, s.stuck_time].iter())
                 .all(|v| v.is_finite());
         let mode_ok = match s.mode {
             Mode::Free => !self.model.has_modes(),
@@ -462,6 +476,10 @@ impl<T: Real> Simulator<T> {
         self.s.peak[0] = self.s.peak[0].max((x1[Z1] + u).abs());
         if m.params.dofs() == 2 {
             self.s.peak[1] = self.s.peak[1].max((x1[Z2] + u).abs());
+            self.s.peak[2] = self.s.peak[2].max((x1[Z1] - x1[Z2]).abs());
+        }
+        if self.s.mode == Mode::Stick {
+            self.s.stuck_time += tau;
         }
     }
 

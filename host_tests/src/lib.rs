@@ -47,7 +47,8 @@ impl Case {
     pub fn params(&self) -> Params {
         let mut p = Params::default();
         for (k, v) in &self.params {
-            p.set(k, *v).unwrap_or_else(|e| panic!("case {}: {k} = {v}: {e}", self.id));
+            p.set(k, *v)
+                .unwrap_or_else(|e| panic!("case {}: {k} = {v}: {e}", self.id));
         }
         p
     }
@@ -61,7 +62,12 @@ impl Case {
         let path = reference_dir().join(format!("{}.csv", self.id));
         let text = std::fs::read_to_string(&path).unwrap();
         let mut lines = text.lines();
-        assert_eq!(lines.next(), Some("time,x_base,x1,v1,x2,v2,stuck"), "{}", path.display());
+        assert_eq!(
+            lines.next(),
+            Some("time,x_base,x1,v1,x2,v2,stuck"),
+            "{}",
+            path.display()
+        );
         let mut r = Reference::default();
         for line in lines.filter(|l| !l.is_empty()) {
             let v: Vec<f64> = line.split(',').map(|s| s.parse().unwrap()).collect();
@@ -85,5 +91,8 @@ pub fn cases() -> Vec<Case> {
 }
 
 pub fn case(id: &str) -> Case {
-    cases().into_iter().find(|c| c.id == id).unwrap_or_else(|| panic!("no reference case {id}"))
+    cases()
+        .into_iter()
+        .find(|c| c.id == id)
+        .unwrap_or_else(|| panic!("no reference case {id}"))
 }

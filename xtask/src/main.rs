@@ -18,6 +18,13 @@ pub fn project_root() -> PathBuf {
         .to_path_buf()
 }
 
+/// Cargo's target directory (honours CARGO_TARGET_DIR).
+pub fn target_dir() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| project_root().join("target"))
+}
+
 /// Runs a command in the project root, echoing it; fails if it fails.
 pub fn run(cmd: &mut Command) -> Result<()> {
     if cmd.get_current_dir().is_none() {
@@ -104,10 +111,10 @@ fn test() -> Result<()> {
 }
 
 fn demo() -> Result<()> {
-    let out = project_root().join("target/demo");
+    let out = target_dir().join("demo");
     std::fs::create_dir_all(&out)?;
     run(cargo().args(["build", "--release", "-p", "isolator-cli"]))?;
-    let isolator = project_root().join("target/release/isolator");
+    let isolator = target_dir().join("release/isolator");
     // The paper's headline cases: (label, --set list, published peak |x1| / u_mag).
     let cases: &[(&str, &[&str], &str)] = &[
         ("sdof_F0", &["configuration=1", "F=0"], "1.7 (analytic 1.70514)"),
