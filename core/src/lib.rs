@@ -37,4 +37,4 @@ pub use params::{
     param_index, Configuration, Excitation, FrictionLaw, ParamError, ParamInfo, ParamKind, Params, PARAMETERS,
 };
 pub use scalar::Real;
-pub use stepper::{Advance, Event, Simulator, State, StepError, MAX_EVENTS_PER_STEP};
+pub use stepper::{Advance, Event, Simulator, State, StepError, MAX_EVENTS_PER_STEP, MAX_INTERNAL_STEPS_PER_CALL};

@@ -67,14 +67,18 @@ pub struct Model<T: Real> {
     pub omega: T,
     /// Acceleration amplitude: a_b = amp·c, m/s² (1 for external excitation).
     pub amp: T,
-    /// Internal step, s, and the bound ρ on the system's rates used to choose it, 1/s.
+    /// The caller's step (s), and the internal step h that divides it evenly, s, and the bound ρ on
+    /// the system's rates used to choose h, 1/s.
+    pub step: T,
     pub h: T,
     pub rho: f64,
     /// Continuous-time matrices; the slip ones are `a_free` with ∓F/m in the constant column.
     pub a_free: Matrix<T>,
     pub a_stick: Matrix<T>,
     a_slip_col: Vector<T>,
-    /// Transition matrices over `h`.
+    /// Increments Φ − I of the transition matrices over `h`: a step is x + (Φ − I)·x, which keeps
+    /// the small entries at full relative precision (in f32 the entries of Φ near 1 would round
+    /// to ±6e-8 per step, a drift that grows with the number of steps).
     pub phi_free: Matrix<T>,
     pub phi_stick: Matrix<T>,
     pub phi_pos: Matrix<T>,
@@ -168,13 +172,16 @@ impl<T: Real> Model<T> {
             h = h.min(p.max_internal_step);
         }
         let steps = libm::ceil(h_max / h).max(1.0);
+        if !(steps <= crate::stepper::MAX_INTERNAL_STEPS_PER_CALL) {
+            return Err(ParamError::BadStep { value: h_max });
+        }
         let h = h_max / steps;
 
-        let phi_free = expm(&(a * h)).ok_or(ParamError::BadStep { value: h })?;
-        let phi_unit = expm(&(a_unit * h)).ok_or(ParamError::BadStep { value: h })?;
-        let phi_stick = expm(&(a_stick * h)).ok_or(ParamError::BadStep { value: h })?;
-        let mut unit_col = phi_unit.column(ONE) - phi_free.column(ONE);
-        unit_col[ONE] = 0.0;
+        let id = SMatrix::<f64, N, N>::identity();
+        let phi_free = expm(&(a * h)).ok_or(ParamError::BadStep { value: h })? - id;
+        let phi_unit = expm(&(a_unit * h)).ok_or(ParamError::BadStep { value: h })? - id;
+        let phi_stick = expm(&(a_stick * h)).ok_or(ParamError::BadStep { value: h })? - id;
+        let unit_col = phi_unit.column(ONE) - phi_free.column(ONE);
         let mut a_slip_col = SVector::<f64, N>::zeros();
         a_slip_col[fv] = -1.0 / fm;
 
@@ -189,6 +196,7 @@ impl<T: Real> Model<T> {
             half_u: T::of(0.5 * p.pulse_amplitude),
             omega: T::of(omega),
             amp: T::of(amp),
+            step: T::of(h_max),
             h: T::of(h),
             rho,
             a_free: cast(&a),
@@ -240,8 +248,8 @@ impl<T: Real> Model<T> {
         }
     }
 
-    /// Transition matrix of a mode over the internal step `h`.
-    pub fn phi(&self, mode: Mode) -> &Matrix<T> {
+    /// Increment Φ − I of a mode's transition matrix over the internal step `h`.
+    pub fn dphi(&self, mode: Mode) -> &Matrix<T> {
         match mode {
             Mode::Free => &self.phi_free,
             Mode::SlipPos => &self.phi_pos,

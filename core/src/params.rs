@@ -220,6 +220,12 @@ const fn p(
     }
 }
 
+/// Smallest mass, kg.
+pub const MIN_MASS: f64 = 1e-9;
+
+/// Largest magnitude of any parameter value (SI units).
+pub const MAX_MAGNITUDE: f64 = 1e12;
+
 /// Index of a parameter in [`PARAMETERS`].
 pub fn param_index(name: &str) -> Option<usize> {
     PARAMETERS.iter().position(|p| p.name == name)
@@ -229,6 +235,16 @@ pub fn param_index(name: &str) -> Option<usize> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ParamError {
     UnknownName,
+    /// A mass below [`MIN_MASS`] (its rates would overflow).
+    TooSmall {
+        name: &'static str,
+        value: f64,
+    },
+    /// Beyond [`MAX_MAGNITUDE`]: no physical isolator, and the arithmetic would overflow.
+    TooLarge {
+        name: &'static str,
+        value: f64,
+    },
     NotFinite {
         name: &'static str,
     },
@@ -263,7 +279,9 @@ impl ParamError {
             ParamError::NotFinite { name }
             | ParamError::MustBePositive { name, .. }
             | ParamError::MustBeNonNegative { name, .. }
-            | ParamError::NotAnOption { name, .. } => Some(name),
+            | ParamError::NotAnOption { name, .. }
+            | ParamError::TooLarge { name, .. }
+            | ParamError::TooSmall { name, .. } => Some(name),
             ParamError::StaticBelowKinetic { .. } => Some("static_friction_ratio"),
             ParamError::NoTimeScale => Some("pulse_duration"),
             ParamError::UnknownName | ParamError::BadStep { .. } => None,
@@ -275,6 +293,12 @@ impl fmt::Display for ParamError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
             ParamError::UnknownName => write!(f, "unknown parameter name"),
+            ParamError::TooSmall { name, value } => {
+                write!(f, "parameter `{name}` must be at least {MIN_MASS:e} kg (got {value:e})")
+            }
+            ParamError::TooLarge { name, value } => {
+                write!(f, "parameter `{name}` must be at most {MAX_MAGNITUDE:e} in magnitude (got {value:e})")
+            }
             ParamError::NotFinite { name } => write!(f, "parameter `{name}` must be a finite number"),
             ParamError::MustBePositive { name, value } => write!(f, "parameter `{name}` must be > 0 (got {value})"),
             ParamError::MustBeNonNegative { name, value } => write!(f, "parameter `{name}` must be >= 0 (got {value})"),
@@ -338,12 +362,19 @@ impl Params {
         if !value.is_finite() {
             return Err(ParamError::NotFinite { name });
         }
+        if value.abs() > MAX_MAGNITUDE {
+            return Err(ParamError::TooLarge { name, value });
+        }
         let positive = |v: f64| {
             if v > 0.0 {
                 Ok(v)
             } else {
                 Err(ParamError::MustBePositive { name, value: v })
             }
+        };
+        let mass = |v: f64| match positive(v)? {
+            v if v < MIN_MASS => Err(ParamError::TooSmall { name, value: v }),
+            v => Ok(v),
         };
         let non_negative = |v: f64| {
             if v >= 0.0 {
@@ -360,8 +391,8 @@ impl Params {
                     &[(1, Configuration::SingleDof), (2, Configuration::TwoDof)],
                 )?
             }
-            1 => self.m1 = positive(value)?,
-            2 => self.m2 = positive(value)?,
+            1 => self.m1 = mass(value)?,
+            2 => self.m2 = mass(value)?,
             3 => self.k1 = non_negative(value)?,
             4 => self.k2 = non_negative(value)?,
             5 => self.c1 = non_negative(value)?,

@@ -31,13 +31,22 @@ pub enum StepError {
     BadStep,
     /// The base acceleration input is not finite.
     BadInput,
+    /// The step spans more than [`MAX_INTERNAL_STEPS_PER_CALL`] internal steps.
+    TooLong,
 }
+
+/// Longest advance accepted in one call, in internal steps (about a second of work), so that
+/// no call can hang its caller (an FMU importer, the firmware's host).
+pub const MAX_INTERNAL_STEPS_PER_CALL: f64 = 1.0e7;
 
 impl core::fmt::Display for StepError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.write_str(match self {
             StepError::BadStep => "the step must be finite and > 0",
-            StepError::BadInput => "the base acceleration a_in must be finite",
+            StepError::BadInput => {
+                "the base acceleration a_in must be finite, within 1e12 m/s², and ramp by at most 1e18 m/s³"
+            }
+            StepError::TooLong => "the step spans more than 1e7 internal steps; advance in shorter calls",
         })
     }
 }
@@ -55,7 +64,10 @@ pub struct Advance<T> {
 pub struct State<T> {
     pub x: [T; N],
     pub mode: Mode,
+    /// Time, s, and the low-order part lost in summing it (Kahan): with f32 and thousands of
+    /// steps a plain sum drifts by ~1e-7 s a step, which would move the pulse end.
     pub t: T,
+    pub t_lost: T,
     pub pulse_active: bool,
     /// External excitation only: base displacement (m) and velocity (m/s).
     pub ub: T,
@@ -135,6 +147,7 @@ impl<T: Real> Simulator<T> {
             x: [T::zero(); N],
             mode: Mode::Free,
             t: T::zero(),
+            t_lost: T::zero(),
             pulse_active: false,
             ub: T::zero(),
             vb: T::zero(),
@@ -216,7 +229,7 @@ impl<T: Real> Simulator<T> {
         let finite =
             s.x.iter()
                 .chain(s.peak.iter())
-                .chain([s.t, s.ub, s.vb, s.dissipated, s.window_left, s.stuck_time].iter())
+                .chain([s.t, s.t_lost, s.ub, s.vb, s.dissipated, s.window_left, s.stuck_time].iter())
                 .all(|v| v.is_finite());
         let mode_ok = match s.mode {
             Mode::Free => !self.model.has_modes(),
@@ -282,10 +295,16 @@ impl<T: Real> Simulator<T> {
         Ok(())
     }
 
-    /// One internal-sized step of the versed-sine pulse, or of a held external input.
+    /// One step of the length given to [`Simulator::new`], with the versed-sine pulse or the
+    /// held external input.
     pub fn step(&mut self) {
         let a = self.s.x[HC];
-        let _ = self.advance(self.model.h, a, a);
+        let _ = self.advance(self.model.step, a, a);
+    }
+
+    /// The step of [`Simulator::step`], s.
+    pub fn nominal_step(&self) -> T {
+        self.model.step
     }
 
     /// Advances by `dt` (s). For external excitation the base acceleration goes linearly from
@@ -306,9 +325,14 @@ impl<T: Real> Simulator<T> {
         if !(a_start.is_finite() && a_end.is_finite()) {
             return Err(StepError::BadInput);
         }
+        if !((dt / self.model.h).as_f64() <= MAX_INTERNAL_STEPS_PER_CALL) {
+            return Err(StepError::TooLong);
+        }
         if self.model.params.excitation == Excitation::External {
+            // Bounds that keep every product in the flow finite (1e12 m/s², 1e18 m/s³).
             let slope = (a_end - a_start) / dt;
-            if !slope.is_finite() {
+            let limit = T::of(crate::params::MAX_MAGNITUDE);
+            if !(a_start.abs() <= limit && a_end.abs() <= limit && slope.abs() <= limit * T::of(1e6)) {
                 return Err(StepError::BadInput);
             }
             if self.s.t == T::zero() && self.s.x[HC] != a_start {
@@ -317,7 +341,7 @@ impl<T: Real> Simulator<T> {
             self.s.x[HC] = a_start;
             self.s.x[HS] = slope;
         }
-        let t_end = self.s.t + dt;
+        let (t0, lost0) = (self.s.t, self.s.t_lost);
         let tiny = T::EPS * T::of(64.0);
         let h = self.model.h;
         let mut done = T::zero();
@@ -333,7 +357,7 @@ impl<T: Real> Simulator<T> {
             };
             let mut pulse_end = false;
             if self.s.pulse_active {
-                let to_end = self.model.tp - self.s.t;
+                let to_end = (self.model.tp - self.s.t) + self.s.t_lost;
                 if to_end <= tau * (T::one() + tiny) {
                     tau = to_end.max(T::zero());
                     pulse_end = true;
@@ -349,12 +373,13 @@ impl<T: Real> Simulator<T> {
                 (T::zero(), None)
             };
             done += advanced;
-            self.s.t += advanced;
+            (self.s.t, self.s.t_lost) = (t0, lost0);
+            self.add_time(done);
             self.s.window_left -= advanced;
             let event = match event {
                 Some(e) => Some(e),
                 None if pulse_end => {
-                    self.s.t = self.model.tp;
+                    (self.s.t, self.s.t_lost) = (self.model.tp, T::zero());
                     self.end_pulse()
                 }
                 None => None,
@@ -366,11 +391,20 @@ impl<T: Real> Simulator<T> {
                 });
             }
         }
-        self.s.t = t_end;
+        (self.s.t, self.s.t_lost) = (t0, lost0);
+        self.add_time(dt);
         Ok(Advance {
             advanced: dt,
             event: None,
         })
+    }
+
+    /// Compensated t += dt.
+    fn add_time(&mut self, dt: T) {
+        let y = dt - self.s.t_lost;
+        let t = self.s.t + y;
+        self.s.t_lost = (t - self.s.t) - y;
+        self.s.t = t;
     }
 
     /// Advances up to `tau` ≤ h in the current mode; stops early at a transition.
@@ -387,7 +421,7 @@ impl<T: Real> Simulator<T> {
         }
         let x = Vector::from(self.s.x);
         if tau == self.model.h && !self.s.just_switched {
-            let xn = self.model.phi(self.s.mode) * x;
+            let xn = x + self.model.dphi(self.s.mode) * x;
             if !(watch && self.may_transition(&x, &xn, tau)) && !self.may_have_extremum(&x, &xn, tau) {
                 self.accept(&x, &xn, tau);
                 return (tau, None);
@@ -596,21 +630,18 @@ impl<T: Real> Simulator<T> {
                         }
                     }
                 };
-                (t_stop, Some(self.switch(from, to)))
+                (t_stop, Some(self.switch(from, to, self.s.t + t_stop)))
             }
         }
     }
 
-    fn switch(&mut self, from: Mode, to: Mode) -> Event<T> {
+    /// Enters mode `to` at time `time` (s) and counts the transition.
+    fn switch(&mut self, from: Mode, to: Mode, time: T) -> Event<T> {
         self.s.mode = to;
         self.s.events = self.s.events.saturating_add(1);
         self.s.window_events = self.s.window_events.saturating_add(1);
         self.s.just_switched = true;
-        Event {
-            time: self.s.t,
-            from,
-            to,
-        }
+        Event { time, from, to }
     }
 
     /// The mode of a friction mass at rest relative to the base: stick if the needed force is
@@ -638,7 +669,7 @@ impl<T: Real> Simulator<T> {
             return None;
         }
         let to = self.mode_at_rest();
-        (to != Mode::Stick).then(|| self.switch(Mode::Stick, to))
+        (to != Mode::Stick).then(|| self.switch(Mode::Stick, to, self.s.t))
     }
 
     fn end_pulse(&mut self) -> Option<Event<T>> {

@@ -1,0 +1,165 @@
+//! Physical and numerical invariants.
+
+use isolator_core::{Params, Simulator};
+
+fn params(set: &[(&str, f64)]) -> Params {
+    let mut p = Params::default();
+    for (k, v) in set {
+        p.set(k, *v).unwrap();
+    }
+    p
+}
+
+/// Damped, static friction, both configurations, three pulse lengths of run (free vibration
+/// after the pulse and a final stick included).
+fn cases() -> Vec<Params> {
+    vec![
+        params(&[
+            ("configuration", 1.0),
+            ("c1", 0.05),
+            ("F", 2.0),
+            ("static_friction_ratio", 1.4),
+        ]),
+        params(&[("c1", 0.03), ("c2", 0.02), ("F", 1.2), ("static_friction_ratio", 1.3)]),
+        params(&[("F", 2.0)]),
+        params(&[("k2", 250.0), ("F", 4.0), ("c2", 0.5)]),
+    ]
+}
+
+#[test]
+fn energy_balance_base_work_equals_kinetic_potential_friction_and_damping() {
+    // In the base frame: −∫ a_b Σ m v dt = ½ Σ m v² + ½ k1 z1² + ½ k2 (z1 − z2)² + W_friction
+    // + ∫ c1 v1² + c2 (v1 − v2)² dt. The integrals are by composite Simpson on a grid of 6·10⁴
+    // points that has the pulse end as a node; the kinks at transitions make it O(h²) there.
+    for p in cases() {
+        let tp = p.effective_pulse_duration();
+        let n = 20_000;
+        let h = tp / n as f64;
+        let mut sim = Simulator::<f64>::new(&p, h).unwrap();
+        let two = p.dofs() == 2;
+        let (mut base_work, mut damping) = (0.0, 0.0);
+        let sample = |sim: &Simulator<f64>| {
+            let o = sim.outputs();
+            let (v1, v2) = (o.v1 - o.v_base, if two { o.v2 - o.v_base } else { 0.0 });
+            let power_base = -o.a_base * (p.m1 * v1 + if two { p.m2 * v2 } else { 0.0 });
+            let power_damp = p.c1 * v1 * v1 + if two { p.c2 * (v1 - v2) * (v1 - v2) } else { 0.0 };
+            (power_base, power_damp)
+        };
+        for segment in 0..3 {
+            // Simpson per pair of steps; the pulse end lies on a segment boundary, where a_b jumps:
+            // take a_b from inside the segment at its ends.
+            let mut prev = sample(&sim);
+            if segment == 1 {
+                prev.0 = 0.0; // a_b = 0 just after the pulse
+            }
+            for _ in 0..n / 2 {
+                sim.step();
+                let mid = sample(&sim);
+                sim.step();
+                let mut end = sample(&sim);
+                if segment == 0 && (sim.time() - tp).abs() < 1e-9 {
+                    // Last node of the pulse: the base acceleration just before T_p is amp·1.
+                    let o = sim.outputs();
+                    let (v1, v2) = (o.v1, if two { o.v2 } else { 0.0 });
+                    end.0 = -(0.5 * p.pulse_amplitude * (2.0 * std::f64::consts::PI / tp).powi(2))
+                        * (p.m1 * v1 + if two { p.m2 * v2 } else { 0.0 });
+                }
+                base_work += h / 3.0 * (prev.0 + 4.0 * mid.0 + end.0);
+                damping += h / 3.0 * (prev.1 + 4.0 * mid.1 + end.1);
+                prev = end;
+            }
+        }
+        let o = sim.outputs();
+        let (z1, v1) = (o.x1 - o.x_base, o.v1 - o.v_base);
+        let (z2, v2) = if two {
+            (o.x2 - o.x_base, o.v2 - o.v_base)
+        } else {
+            (0.0, 0.0)
+        };
+        let kinetic = 0.5 * (p.m1 * v1 * v1 + if two { p.m2 * v2 * v2 } else { 0.0 });
+        let potential = 0.5 * p.k1 * z1 * z1 + if two { 0.5 * p.k2 * (z1 - z2) * (z1 - z2) } else { 0.0 };
+        let balance = kinetic + potential + o.dissipated_energy + damping;
+        let rel = (base_work - balance).abs() / base_work.abs();
+        assert!(
+            rel < 1e-6,
+            "{p:?}\nbase work {base_work} vs {balance}: relative {rel:e}"
+        );
+        assert!(o.dissipated_energy > 0.0 && damping >= 0.0);
+    }
+}
+
+#[test]
+fn event_count_is_independent_of_the_step() {
+    for p in cases() {
+        let tp = p.effective_pulse_duration();
+        let count = |n: usize| {
+            let mut sim = Simulator::<f64>::new(&p, 3.0 * tp / n as f64).unwrap();
+            for _ in 0..n {
+                sim.step();
+            }
+            (sim.outputs().events, sim.outputs().peak_x1)
+        };
+        let (events, peak) = count(3000);
+        assert!(events > 0);
+        for n in [7, 60, 333, 1001, 9000] {
+            let (e, pk) = count(n);
+            assert_eq!(e, events, "{p:?} with {n} steps");
+            assert!((pk - peak).abs() < 1e-9 * p.pulse_amplitude, "{pk} vs {peak}");
+        }
+    }
+}
+
+#[test]
+fn f32_agrees_with_f64() {
+    for p in cases() {
+        let tp = p.effective_pulse_duration();
+        let mut a = Simulator::<f64>::new(&p, tp / 500.0).unwrap();
+        let mut b = Simulator::<f32>::new(&p, tp / 500.0).unwrap();
+        let mut worst = 0.0f64;
+        for _ in 0..1500 {
+            a.step();
+            b.step();
+            let (oa, ob) = (a.outputs().to_array(), b.outputs().to_array());
+            // displacements x_base, x1, x2 and the peaks
+            for i in [0, 3, 6, 11, 12] {
+                worst = worst.max((oa[i] - ob[i] as f64).abs());
+            }
+        }
+        assert!(worst < 1e-4 * p.pulse_amplitude, "{p:?}: {worst:e}");
+        assert_eq!(a.outputs().events, b.outputs().events, "{p:?}");
+    }
+}
+
+#[test]
+fn any_step_sequence_gives_the_same_trajectory() {
+    // The flow is exact: 1000 steps of h, or irregular steps, or one long step, meet at 3 T_p.
+    for p in cases() {
+        let tp = p.effective_pulse_duration();
+        let mut a = Simulator::<f64>::new(&p, tp / 1000.0).unwrap();
+        for _ in 0..3000 {
+            a.step();
+        }
+        let mut b = Simulator::<f64>::new(&p, tp / 37.0).unwrap();
+        let mut t = 0.0;
+        let mut k = 0u32;
+        while t < 3.0 * tp {
+            let dt = (tp / 37.0 * (0.3 + (k % 7) as f64 * 0.25)).min(3.0 * tp - t);
+            b.advance(dt, 0.0, 0.0).unwrap();
+            t += dt;
+            k += 1;
+        }
+        let mut c = Simulator::<f64>::new(&p, 3.0 * tp).unwrap();
+        c.step();
+        let (oa, ob, oc) = (a.outputs().to_array(), b.outputs().to_array(), c.outputs().to_array());
+        for i in 0..oa.len() {
+            let tol = 1e-9 * (1.0 + oa[i].abs());
+            assert!(
+                (oa[i] - ob[i]).abs() < tol && (oa[i] - oc[i]).abs() < tol,
+                "{p:?} output {i}: {} {} {}",
+                oa[i],
+                ob[i],
+                oc[i]
+            );
+        }
+    }
+}

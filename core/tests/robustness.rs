@@ -1,0 +1,144 @@
+//! Bad input gets a typed error, and no input makes the core panic.
+
+use isolator_core::{ParamError, Params, Simulator, StepError, PARAMETERS};
+
+#[test]
+fn invalid_parameters_are_typed_errors_that_name_the_parameter() {
+    let bad: &[(&str, f64, &str)] = &[
+        ("m1", 0.0, "m1"),
+        ("m1", -1.0, "m1"),
+        ("m2", f64::NAN, "m2"),
+        ("k1", -0.1, "k1"),
+        ("c2", f64::INFINITY, "c2"),
+        ("F", -3.0, "F"),
+        ("static_friction_ratio", 0.99, "static_friction_ratio"),
+        ("configuration", 3.0, "configuration"),
+        ("friction_law", 1.5, "friction_law"),
+        ("excitation", -1.0, "excitation"),
+        ("smoothing", 0.0, "smoothing"),
+        ("pulse_duration", -1.0, "pulse_duration"),
+    ];
+    for &(name, value, named) in bad {
+        let mut p = Params::default();
+        let before = p;
+        let e = p.set(name, value).unwrap_err();
+        assert_eq!(e.name(), Some(named), "{name} = {value}: {e}");
+        assert_eq!(p, before, "a rejected value changes nothing");
+        assert!(format!("{e}").contains(named));
+    }
+    assert_eq!(Params::default().set("nope", 1.0), Err(ParamError::UnknownName));
+
+    // Fields set directly are checked by validate() and by Simulator::new.
+    let mut p = Params::default();
+    p.m2 = -1.0;
+    assert!(matches!(
+        Simulator::<f64>::new(&p, 0.01),
+        Err(ParamError::MustBePositive { name: "m2", .. })
+    ));
+    let mut p = Params::default();
+    p.configuration = isolator_core::Configuration::SingleDof;
+    p.k1 = 0.0;
+    assert_eq!(Simulator::<f64>::new(&p, 0.01).unwrap_err(), ParamError::NoTimeScale);
+    for h in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        assert!(matches!(
+            Simulator::<f64>::new(&Params::default(), h),
+            Err(ParamError::BadStep { .. })
+        ));
+    }
+}
+
+#[test]
+fn bad_steps_and_inputs_are_refused_and_change_nothing() {
+    let mut p = Params::default();
+    p.set("excitation", 0.0).unwrap();
+    let mut sim = Simulator::<f64>::new(&p, 0.01).unwrap();
+    sim.advance(0.01, 1.0, 2.0).unwrap();
+    let before = sim.state();
+    for (dt, a0, a1, err) in [
+        (0.0, 0.0, 0.0, StepError::BadStep),
+        (-0.1, 0.0, 0.0, StepError::BadStep),
+        (f64::NAN, 0.0, 0.0, StepError::BadStep),
+        (0.01, f64::NAN, 0.0, StepError::BadInput),
+        (0.01, 0.0, f64::INFINITY, StepError::BadInput),
+        (1e-300, 0.0, 1e10, StepError::BadInput),
+        (1e9, 0.0, 0.0, StepError::TooLong),
+    ] {
+        assert_eq!(sim.advance(dt, a0, a1), Err(err), "dt {dt} a {a0} {a1}");
+        assert_eq!(sim.state(), before);
+    }
+    assert_eq!(sim.set_base_acceleration(f64::NAN), Err(StepError::BadInput));
+    let mut s = sim.state();
+    s.x[2] = f64::NAN;
+    assert_eq!(sim.set_state(&s), Err(StepError::BadInput));
+}
+
+/// xorshift64*: reproducible pseudo-random numbers without a dependency.
+struct Rng(u64);
+impl Rng {
+    fn unit(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Mostly sensible values, sometimes extreme or invalid ones.
+    fn value(&mut self, default: f64) -> f64 {
+        match (self.unit() * 10.0) as u32 {
+            0 => {
+                [0.0, -1.0, f64::NAN, f64::INFINITY, 1e-300, 1e300, f64::MIN_POSITIVE][(self.unit() * 7.0) as usize % 7]
+            }
+            1 => 10f64.powf(self.unit() * 16.0 - 8.0),
+            2 => (self.unit() * 3.0).floor(),
+            _ => default * (0.2 + self.unit() * 3.0),
+        }
+    }
+}
+
+#[test]
+fn random_parameters_steps_and_inputs_never_panic_and_stay_finite() {
+    let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+    let (mut valid, mut runs_with_events) = (0, 0);
+    for _ in 0..2000 {
+        let mut p = Params::default();
+        for (i, info) in PARAMETERS.iter().enumerate() {
+            if rng.unit() < 0.5 {
+                let _ = p.set_index(i, rng.value(info.default.max(0.5)));
+            }
+        }
+        // Keep the smoothed laws rare: they are RK4 and slow by design.
+        if rng.unit() < 0.98 {
+            p.friction_law = isolator_core::FrictionLaw::Coulomb;
+        }
+        let h = rng.value(0.01);
+        let Ok(mut sim) = Simulator::<f64>::new(&p, h) else {
+            continue;
+        };
+        let Ok(mut sim32) = Simulator::<f32>::new(&p, h) else {
+            panic!("f32 refused what f64 took: {p:?}")
+        };
+        valid += 1;
+        for _ in 0..20 {
+            // Up to ~1e4 internal steps a call keeps the test fast; longer calls are refused.
+            let dt = rng.value(h).min(100.0 * sim.internal_step());
+            let (a0, a1) = (rng.value(3.0) - 3.0, rng.value(3.0) - 3.0);
+            let (a0, a1) = if rng.unit() < 0.1 {
+                (a0, a1)
+            } else {
+                (a0.clamp(-1e6, 1e6), a1.clamp(-1e6, 1e6))
+            };
+            let ok = sim.advance(dt, a0, a1).is_ok();
+            let _ = sim32.advance(dt as f32, a0 as f32, a1 as f32);
+            if ok {
+                let o = sim.outputs().to_array();
+                assert!(o.iter().all(|v| v.is_finite()), "{p:?}\n{o:?}");
+            }
+        }
+        if sim.outputs().events > 0 {
+            runs_with_events += 1;
+        }
+    }
+    assert!(
+        valid > 500 && runs_with_events > 50,
+        "coverage: {valid} valid runs, {runs_with_events} with events"
+    );
+}
