@@ -144,6 +144,15 @@ impl Scenario {
         let mut params = Params::default();
         apply_sets(&mut params, sets)?;
         params.validate().map_err(|e| anyhow!("{e}"))?;
+        match (params.excitation, input) {
+            (Excitation::External, None) => {
+                bail!("excitation = 0 (external base acceleration) needs --input PATH.csv with columns time,a_in")
+            }
+            (Excitation::VersedSine, Some(_)) => {
+                bail!("--input was given but excitation = 1 (internal pulse) ignores it; add --set excitation=0")
+            }
+            _ => {}
+        }
         let input = input.map(InputSignal::read_csv).transpose()?;
         let stop_time = match (stop_time, params.excitation) {
             (Some(t), _) => t,

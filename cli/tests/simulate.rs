@@ -1,0 +1,218 @@
+//! `isolator simulate` end to end: the CSV, the summary and every kind of bad input.
+
+use isolator_cli::trajectory::{header, Trajectory};
+use isolator_core::{Params, Simulator};
+use std::path::PathBuf;
+use std::process::Command;
+
+fn isolator(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_isolator"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("isolator-cli-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+#[test]
+fn csv_has_every_output_from_zero_to_the_stop_time_and_matches_the_core() {
+    let csv = tmp("sim.csv");
+    let svg = tmp("sim.svg");
+    let (ok, stdout, stderr) = isolator(&[
+        "simulate",
+        "--backend",
+        "native",
+        "--set",
+        "configuration=1",
+        "--set",
+        "F=4",
+        "--stop-time",
+        "7",
+        "--output-interval",
+        "0.25",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(text.lines().next().unwrap(), header().join(","));
+    assert!(text
+        .lines()
+        .next()
+        .unwrap()
+        .starts_with("time,x_base,v_base,a_base,x1,v1,a1,x2,v2,a2,friction_force,stuck,"));
+    let t = Trajectory::read_csv(&csv).unwrap();
+    let times = t.series("time").unwrap();
+    assert_eq!(times.len(), 29);
+    assert_eq!((times[0], times[28]), (0.0, 7.0));
+    // The same numbers as the library, to the last bit (17 significant digits in the CSV).
+    let mut p = Params::default();
+    p.set("configuration", 1.0).unwrap();
+    p.set("F", 4.0).unwrap();
+    let mut sim = Simulator::<f64>::new(&p, 0.25).unwrap();
+    for row in &t.rows[1..] {
+        sim.step();
+        assert_eq!(&row[1..], &sim.outputs().to_array()[..], "t = {}", row[0]);
+    }
+    assert!(
+        stdout.contains("peak_x1 = 9.935910") && stdout.contains("events = 6"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("dissipated_energy ="));
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("<svg"));
+}
+
+#[test]
+fn default_run_ends_with_the_pulse() {
+    let csv = tmp("default.csv");
+    let (ok, stdout, stderr) = isolator(&["simulate", "--csv", csv.to_str().unwrap()]);
+    assert!(ok, "{stderr}");
+    // Two-DOF defaults: F = 3.1, k2 = 2.5 (Table 1's optimum), peak 1.3109 of the amplitude.
+    assert!(stdout.contains("(1.310937 x pulse_amplitude)"), "{stdout}");
+    let t = Trajectory::read_csv(&csv).unwrap();
+    let tp = Params::default().effective_pulse_duration();
+    assert_eq!(t.rows.len(), 1001);
+    assert!((t.last("time").unwrap() - tp).abs() < 1e-12);
+}
+
+#[test]
+fn external_input_of_the_sampled_pulse_reproduces_the_internal_pulse() {
+    let mut p = Params::default();
+    p.set("configuration", 1.0).unwrap();
+    p.set("F", 2.0).unwrap();
+    let tp = p.effective_pulse_duration();
+    let n = 4000;
+    let input = tmp("a_in.csv");
+    let mut text = String::from("time,a_in\n");
+    for k in 0..=n {
+        let t = tp * k as f64 / n as f64;
+        let a = 5.0 * (2.0 * std::f64::consts::PI * t / tp).cos();
+        text.push_str(&format!("{t:?},{a:?}\n"));
+    }
+    text.push_str(&format!("{:?},0\n{:?},0\n", tp * (1.0 + 1e-12), 2.0 * tp));
+    std::fs::write(&input, text).unwrap();
+    let (ext, int) = (tmp("ext.csv"), tmp("int.csv"));
+    let stop = format!("{tp:?}");
+    let common = [
+        "--set",
+        "configuration=1",
+        "--set",
+        "F=2",
+        "--stop-time",
+        &stop,
+        "--output-interval",
+    ];
+    let dt = format!("{:?}", tp / 100.0);
+    let (ok, _, e) = isolator(
+        &[
+            &["simulate"][..],
+            &common,
+            &[
+                &dt,
+                "--set",
+                "excitation=0",
+                "--input",
+                input.to_str().unwrap(),
+                "--csv",
+                ext.to_str().unwrap(),
+            ],
+        ]
+        .concat(),
+    );
+    assert!(ok, "{e}");
+    let (ok, _, e) = isolator(&[&["simulate"][..], &common, &[&dt, "--csv", int.to_str().unwrap()]].concat());
+    assert!(ok, "{e}");
+    let (a, b) = (Trajectory::read_csv(&ext).unwrap(), Trajectory::read_csv(&int).unwrap());
+    let (x_a, x_b) = (a.series("x1").unwrap(), b.series("x1").unwrap());
+    let worst = x_a.iter().zip(&x_b).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+    // Linear interpolation of a cosine at 4000 samples a period: O((Ωh)²/8) of the amplitude.
+    assert!(worst < 1e-5 * 10.0, "{worst:e}");
+    assert_eq!(a.last("events"), b.last("events"));
+}
+
+#[test]
+fn bad_input_exits_non_zero_and_names_the_problem() {
+    let csv = tmp("bad.csv");
+    let c = csv.to_str().unwrap();
+    let missing = tmp("no-such-file.csv");
+    let bad_input = tmp("bad-input.csv");
+    std::fs::write(&bad_input, "time,a_in\n0,1\n0.5,oops\n").unwrap();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["--set", "foo=1"], "unknown parameter `foo`"),
+        (vec!["--set", "m1=abc"], "`abc` is not a number"),
+        (vec!["--set", "m1=-1"], "`m1` must be > 0"),
+        (vec!["--set", "F"], "expected NAME=VALUE"),
+        (vec!["--set", "static_friction_ratio=0.5"], "static_friction_ratio"),
+        (vec!["--set", "configuration=3"], "`configuration` has no option 3"),
+        (vec!["--set", "F=nan"], "`F` must be a finite number"),
+        (vec!["--set", "excitation=0", "--stop-time", "1"], "needs --input"),
+        (vec!["--input", missing.to_str().unwrap()], "--set excitation=0"),
+        (
+            vec![
+                "--set",
+                "excitation=0",
+                "--stop-time",
+                "1",
+                "--input",
+                missing.to_str().unwrap(),
+            ],
+            "cannot read input file",
+        ),
+        (
+            vec![
+                "--set",
+                "excitation=0",
+                "--stop-time",
+                "1",
+                "--input",
+                bad_input.to_str().unwrap(),
+            ],
+            "a_in `oops` is not a number",
+        ),
+        (vec!["--output-interval", "0"], "--output-interval must be"),
+        (vec!["--stop-time=-1"], "--stop-time must be"),
+        (vec!["--backend", "nope"], "unknown backend `nope`"),
+        (vec!["--set", "k1=0", "--set", "configuration=1"], "pulse_duration"),
+    ];
+    for (args, message) in cases {
+        let all = [&["simulate", "--csv", c][..], &args].concat();
+        let (ok, _, stderr) = isolator(&all);
+        assert!(!ok, "{args:?} should fail");
+        assert!(stderr.contains(message), "{args:?}: expected `{message}` in: {stderr}");
+    }
+}
+
+#[test]
+fn help_explains_every_option_and_parameter_with_units() {
+    let (ok, stdout, _) = isolator(&["simulate", "--help"]);
+    assert!(ok);
+    for needle in [
+        "--stop-time",
+        "--output-interval",
+        "--csv",
+        "--input",
+        "--plot",
+        "--set",
+        "--backend",
+        "s]",
+    ] {
+        assert!(stdout.contains(needle), "{needle} missing from --help");
+    }
+    for p in isolator_core::PARAMETERS.iter() {
+        assert!(stdout.contains(p.name), "{} missing from --help", p.name);
+        if !p.unit.is_empty() {
+            assert!(stdout.contains(&format!("[{}]", p.unit)), "unit of {}", p.name);
+        }
+    }
+}
