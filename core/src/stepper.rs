@@ -113,6 +113,11 @@ fn may_reach_zero<T: Real>(g0: T, d0: T, g1: T, d1: T, tau: T) -> bool {
     let m0 = d0 * tau;
     let m1 = d1 * tau;
     let margin = (m0.abs() + m1.abs()) * T::of(0.02);
+    // The Hermite basis functions of the slopes are at most 4/27 in magnitude, so the cubic
+    // stays above min(g0, g1) − 0.15·(|m0| + |m1|): the common case needs no sampling.
+    if g0.min(g1) - (m0.abs() + m1.abs()) * T::of(0.15) > margin {
+        return false;
+    }
     let c2 = T::of(3.0) * (g1 - g0) - T::of(2.0) * m0 - m1;
     let c3 = T::of(2.0) * (g0 - g1) + m0 + m1;
     [0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875].iter().any(|&th| {
@@ -422,7 +427,7 @@ impl<T: Real> Simulator<T> {
         let x = Vector::from(self.s.x);
         if tau == self.model.h && !self.s.just_switched {
             let xn = x + self.model.dphi(self.s.mode) * x;
-            if !(watch && self.may_transition(&x, &xn, tau)) && !self.may_have_extremum(&x, &xn, tau) {
+            if !(watch && self.may_transition(&x, &xn, tau)) && !self.may_exceed_peak(&x, &xn, tau) {
                 self.accept(&x, &xn, tau);
                 return (tau, None);
             }
@@ -454,40 +459,39 @@ impl<T: Real> Simulator<T> {
         (0..2).any(|i| may_reach_zero(a[i].0, a[i].1, b[i].0, b[i].1, tau))
     }
 
-    /// Base velocity (m/s) at the start of a segment and at its end after `tau`.
-    fn base_velocity(&self, x0: &Vector<T>, x1: &Vector<T>, tau: T) -> (T, T) {
+    /// Base displacement (m) and velocity (m/s) at the start of a segment and at its end after `tau`.
+    fn base_motion(&self, x0: &Vector<T>, x1: &Vector<T>, tau: T) -> [(T, T); 2] {
         match self.model.params.excitation {
             Excitation::VersedSine if self.s.pulse_active => {
-                let k = self.model.half_u * self.model.omega;
-                (k * x0[HS], k * x1[HS])
+                let (hu, w) = (self.model.half_u, self.model.omega);
+                [
+                    (hu * (x0[ONE] - x0[HC]), hu * w * x0[HS]),
+                    (hu * (x1[ONE] - x1[HC]), hu * w * x1[HS]),
+                ]
             }
-            Excitation::VersedSine => (T::zero(), T::zero()),
+            Excitation::VersedSine => [(T::zero(), T::zero()); 2],
             Excitation::External => {
-                let vb = self.s.vb;
-                (vb, vb + x0[HC] * tau + x0[HS] * tau * tau * T::of(0.5))
+                let (c, s, half) = (x0[HC], x0[HS], T::of(0.5));
+                let (ub, vb) = (self.s.ub, self.s.vb);
+                let u1 = ub + tau * (vb + tau * (c * half + s * tau / T::of(6.0)));
+                [(ub, vb), (u1, vb + tau * (c + s * tau * half))]
             }
         }
     }
 
-    /// Does an absolute velocity change sign (an extremum of |x1| or |x2|) inside the step?
-    fn may_have_extremum(&self, x0: &Vector<T>, x1: &Vector<T>, tau: T) -> bool {
-        let (vb0, vb1) = self.base_velocity(x0, x1, tau);
-        let dofs = if self.model.params.dofs() == 2 {
-            &[V1, V2][..]
-        } else {
-            &[V1][..]
+    /// Could |x1|, |x2| or |x1 − x2| reach beyond its running peak inside the step? Only where
+    /// its velocity changes sign, and only if the endpoint values plus a generous bulge
+    /// (τ·(|v0| + |v1|); the velocity passes through zero in between) reach the peak.
+    fn may_exceed_peak(&self, x0: &Vector<T>, x1: &Vector<T>, tau: T) -> bool {
+        let [(u0, vb0), (u1, vb1)] = self.base_motion(x0, x1, tau);
+        let beyond = |q0: T, d0: T, q1: T, d1: T, peak: T| {
+            ((d0 < T::zero()) != (d1 < T::zero())) && q0.abs().max(q1.abs()) + tau * (d0.abs() + d1.abs()) >= peak
         };
-        dofs.iter()
-            .any(|&v| ((x0[v] + vb0) < T::zero()) != ((x1[v] + vb1) < T::zero()))
-    }
-
-    /// Absolute base displacement (m) for a state at the current segment start.
-    fn base_displacement(&self, x: &Vector<T>) -> T {
-        match self.model.params.excitation {
-            Excitation::VersedSine if self.s.pulse_active => self.model.half_u * (x[ONE] - x[HC]),
-            Excitation::VersedSine => T::zero(),
-            Excitation::External => self.s.ub,
-        }
+        let p = &self.s.peak;
+        beyond(x0[Z1] + u0, x0[V1] + vb0, x1[Z1] + u1, x1[V1] + vb1, p[0])
+            || (self.model.params.dofs() == 2
+                && (beyond(x0[Z2] + u0, x0[V2] + vb0, x1[Z2] + u1, x1[V2] + vb1, p[1])
+                    || beyond(x0[Z1] - x0[Z2], x0[V1] - x0[V2], x1[Z1] - x1[Z2], x1[V1] - x1[V2], p[2])))
     }
 
     /// Takes the segment's end state: friction work, external base motion, peaks.
@@ -498,15 +502,12 @@ impl<T: Real> Simulator<T> {
             // Slip direction is fixed within the segment, so the work is σF·Δz exactly.
             self.s.dissipated += m.f_kin * sg * (x1[m.fz] - x0[m.fz]);
         }
+        let [_, (u, vb)] = self.base_motion(x0, x1, tau);
         if m.params.excitation == Excitation::External {
-            let (c, s) = (x0[HC], x0[HS]);
-            let half = T::of(0.5);
-            self.s.ub += tau * (self.s.vb + tau * (c * half + s * tau / T::of(6.0)));
-            self.s.vb += tau * (c + s * tau * half);
+            (self.s.ub, self.s.vb) = (u, vb);
         }
         self.s.x = (*x1).into();
         self.s.just_switched = false;
-        let u = self.base_displacement(x1);
         self.s.peak[0] = self.s.peak[0].max((x1[Z1] + u).abs());
         if m.params.dofs() == 2 {
             self.s.peak[1] = self.s.peak[1].max((x1[Z2] + u).abs());
@@ -586,17 +587,30 @@ impl<T: Real> Simulator<T> {
                 base.c[3] = x[HS] / T::of(6.0);
             }
         }
-        let dofs = m.params.dofs();
+        // Extrema of x1, x2 (with the base) and of x1 − x2, located on the flow's polynomials.
         let mut peaks = self.s.peak;
-        for (i, z) in [Z1, Z2].iter().take(dofs).enumerate() {
-            let mut p = base;
+        let displacement = |i: usize, with_base: bool| {
+            let mut p = if with_base { base } else { Poly::zero(n) };
             for k in 0..=n {
-                p.c[k] += u[k][*z];
-                p.mag[k] = p.mag[k].max(u[k][*z].abs());
+                p.c[k] += u[k][i];
+                p.mag[k] = p.mag[k].max(u[k][i].abs());
             }
+            p
+        };
+        let mut watch = |i: usize, p: Poly<T>| {
             let peak = &mut peaks[i];
             p.derivative()
                 .for_each_sign_change(t_stop, |r| *peak = peak.max(p.eval(r).abs()));
+        };
+        watch(0, displacement(Z1, true));
+        if m.params.dofs() == 2 {
+            watch(1, displacement(Z2, true));
+            let mut rel = displacement(Z1, false);
+            for k in 0..=n {
+                rel.c[k] -= u[k][Z2];
+                rel.mag[k] = rel.mag[k].max(u[k][Z2].abs());
+            }
+            watch(2, rel);
         }
         self.s.peak = peaks;
 

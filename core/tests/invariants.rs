@@ -89,7 +89,7 @@ fn energy_balance_base_work_equals_kinetic_potential_friction_and_damping() {
 }
 
 #[test]
-fn event_count_is_independent_of_the_step() {
+fn event_count_and_exact_peaks_are_independent_of_the_step() {
     for p in cases() {
         let tp = p.effective_pulse_duration();
         let count = |n: usize| {
@@ -97,14 +97,22 @@ fn event_count_is_independent_of_the_step() {
             for _ in 0..n {
                 sim.step();
             }
-            (sim.outputs().events, sim.outputs().peak_x1)
+            (
+                sim.outputs().events,
+                [sim.outputs().peak_x1, sim.outputs().peak_x2, sim.peak_relative()],
+            )
         };
         let (events, peak) = count(3000);
         assert!(events > 0);
         for n in [7, 60, 333, 1001, 9000] {
             let (e, pk) = count(n);
             assert_eq!(e, events, "{p:?} with {n} steps");
-            assert!((pk - peak).abs() < 1e-9 * p.pulse_amplitude, "{pk} vs {peak}");
+            for i in 0..3 {
+                assert!(
+                    (pk[i] - peak[i]).abs() < 1e-9 * p.pulse_amplitude,
+                    "peak {i}: {pk:?} vs {peak:?}"
+                );
+            }
         }
     }
 }
