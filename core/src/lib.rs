@@ -21,6 +21,8 @@
 //! ```
 #![no_std]
 #![forbid(unsafe_code)]
+// `!(x <= limit)` is deliberate: it also rejects NaN. Coefficient loops index parallel arrays.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
 
 mod expm;
 pub mod model;

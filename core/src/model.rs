@@ -92,6 +92,11 @@ pub struct Model<T: Real> {
     pub r_stick: Vector<T>,
     /// d(f_req)/dt = r_dot·x while stuck, N/s.
     pub r_stick_dot: Vector<T>,
+    /// Slope of the slip event function σ·v_j while sliding: (σ·A_σ row v_j)·x, m/s².
+    pub slip_slope_pos: Vector<T>,
+    pub slip_slope_neg: Vector<T>,
+    /// Coulomb friction acts as modes (exact law and F > 0).
+    pub modes: bool,
 }
 
 fn cast<T: Real>(m: &SMatrix<f64, N, N>) -> Matrix<T> {
@@ -211,6 +216,9 @@ impl<T: Real> Model<T> {
             a_neg: cast(&a),
             r_stick: r_stick.map(T::of),
             r_stick_dot: r_stick_dot.map(T::of),
+            slip_slope_pos: Vector::zeros(),
+            slip_slope_neg: Vector::zeros(),
+            modes: false,
         };
         m.set_friction(p.F).map(|_| m)
     }
@@ -235,6 +243,9 @@ impl<T: Real> Model<T> {
             let col = self.a_free.column(ONE) + self.a_slip_col * (sigma * fk);
             a.set_column(ONE, &col);
         }
+        self.slip_slope_pos = self.a_pos.row(self.fv).transpose();
+        self.slip_slope_neg = -self.a_neg.row(self.fv).transpose();
+        self.modes = p.friction_law == crate::params::FrictionLaw::Coulomb && p.F > 0.0;
         Ok(())
     }
 
@@ -260,6 +271,6 @@ impl<T: Real> Model<T> {
 
     /// True when Coulomb friction acts as modes (exact law and F > 0).
     pub fn has_modes(&self) -> bool {
-        self.params.friction_law == crate::params::FrictionLaw::Coulomb && self.params.F > 0.0
+        self.modes
     }
 }

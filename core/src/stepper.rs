@@ -362,7 +362,7 @@ impl<T: Real> Simulator<T> {
             };
             let mut pulse_end = false;
             if self.s.pulse_active {
-                let to_end = (self.model.tp - self.s.t) + self.s.t_lost;
+                let to_end = ((self.model.tp - t0) + lost0) - done;
                 if to_end <= tau * (T::one() + tiny) {
                     tau = to_end.max(T::zero());
                     pulse_end = true;
@@ -378,8 +378,8 @@ impl<T: Real> Simulator<T> {
                 (T::zero(), None)
             };
             done += advanced;
-            (self.s.t, self.s.t_lost) = (t0, lost0);
-            self.add_time(done);
+            // Plain sum inside a call (event times, the pulse-end test); compensated at the end.
+            self.s.t = t0 + done;
             self.s.window_left -= advanced;
             let event = match event {
                 Some(e) => Some(e),
@@ -390,6 +390,8 @@ impl<T: Real> Simulator<T> {
                 None => None,
             };
             if let (true, Some(e)) = (stop_at_event, event) {
+                (self.s.t, self.s.t_lost) = (t0, lost0);
+                self.add_time(done);
                 return Ok(Advance {
                     advanced: done,
                     event: Some(e),
@@ -419,44 +421,41 @@ impl<T: Real> Simulator<T> {
             return (tau, None);
         }
         let watch = self.model.has_modes() && self.s.window_events < MAX_EVENTS_PER_STEP;
-        if self.model.has_modes() && !watch {
+        if self.model.has_modes() && self.s.window_events == MAX_EVENTS_PER_STEP {
+            // Counted once per exhausted internal step.
             self.s.overflows = self.s.overflows.saturating_add(1);
-            // Count once per exhausted step.
             self.s.window_events = MAX_EVENTS_PER_STEP + 1;
         }
         let x = Vector::from(self.s.x);
         if tau == self.model.h && !self.s.just_switched {
             let xn = x + self.model.dphi(self.s.mode) * x;
-            if !(watch && self.may_transition(&x, &xn, tau)) && !self.may_exceed_peak(&x, &xn, tau) {
-                self.accept(&x, &xn, tau);
+            let base = self.base_motion(&x, &xn, tau);
+            let quiet = !(watch && self.may_transition(&x, &xn, tau));
+            if quiet && !self.may_exceed_peak(&x, &xn, tau, base) {
+                self.accept_with_base(&x, &xn, tau, base[1]);
                 return (tau, None);
             }
         }
         self.taylor_segment(&x, tau, watch)
     }
 
-    /// Event function g (≥ 0 while the mode holds) and its slope at x, for each watched row.
-    fn event_values(&self, x: &Vector<T>) -> [(T, T); 2] {
-        let m = &self.model;
-        match self.s.mode {
-            Mode::SlipPos | Mode::SlipNeg => {
-                let sg = T::of(self.s.mode.sigma());
-                let g = (sg * x[m.fv], sg * row_dot(m.a(self.s.mode), m.fv, x));
-                [g, g]
-            }
-            Mode::Stick => {
-                let f = dot(&m.r_stick, x);
-                let fd = dot(&m.r_stick_dot, x);
-                [(m.f_static - f, -fd), (m.f_static + f, fd)]
-            }
-            Mode::Free => [(T::one(), T::zero()); 2],
-        }
-    }
-
+    /// Could the mode end inside the step, judged from the event functions (≥ 0 while the mode
+    /// holds) and their slopes at both ends?
     fn may_transition(&self, x0: &Vector<T>, x1: &Vector<T>, tau: T) -> bool {
-        let a = self.event_values(x0);
-        let b = self.event_values(x1);
-        (0..2).any(|i| may_reach_zero(a[i].0, a[i].1, b[i].0, b[i].1, tau))
+        let m = &self.model;
+        let slip =
+            |sg: T, slope: &Vector<T>| may_reach_zero(sg * x0[m.fv], slope.dot(x0), sg * x1[m.fv], slope.dot(x1), tau);
+        match self.s.mode {
+            Mode::SlipPos => slip(T::one(), &m.slip_slope_pos),
+            Mode::SlipNeg => slip(-T::one(), &m.slip_slope_neg),
+            Mode::Stick => {
+                let (f0, f1) = (m.r_stick.dot(x0), m.r_stick.dot(x1));
+                let (d0, d1) = (m.r_stick_dot.dot(x0), m.r_stick_dot.dot(x1));
+                let fs = m.f_static;
+                may_reach_zero(fs - f0, -d0, fs - f1, -d1, tau) || may_reach_zero(fs + f0, d0, fs + f1, d1, tau)
+            }
+            Mode::Free => false,
+        }
     }
 
     /// Base displacement (m) and velocity (m/s) at the start of a segment and at its end after `tau`.
@@ -482,8 +481,8 @@ impl<T: Real> Simulator<T> {
     /// Could |x1|, |x2| or |x1 − x2| reach beyond its running peak inside the step? Only where
     /// its velocity changes sign, and only if the endpoint values plus a generous bulge
     /// (τ·(|v0| + |v1|); the velocity passes through zero in between) reach the peak.
-    fn may_exceed_peak(&self, x0: &Vector<T>, x1: &Vector<T>, tau: T) -> bool {
-        let [(u0, vb0), (u1, vb1)] = self.base_motion(x0, x1, tau);
+    fn may_exceed_peak(&self, x0: &Vector<T>, x1: &Vector<T>, tau: T, base: [(T, T); 2]) -> bool {
+        let [(u0, vb0), (u1, vb1)] = base;
         let beyond = |q0: T, d0: T, q1: T, d1: T, peak: T| {
             ((d0 < T::zero()) != (d1 < T::zero())) && q0.abs().max(q1.abs()) + tau * (d0.abs() + d1.abs()) >= peak
         };
@@ -496,13 +495,18 @@ impl<T: Real> Simulator<T> {
 
     /// Takes the segment's end state: friction work, external base motion, peaks.
     fn accept(&mut self, x0: &Vector<T>, x1: &Vector<T>, tau: T) {
+        let base = self.base_motion(x0, x1, tau);
+        self.accept_with_base(x0, x1, tau, base[1]);
+    }
+
+    /// [`Self::accept`] with the base displacement and velocity at the end already known.
+    fn accept_with_base(&mut self, x0: &Vector<T>, x1: &Vector<T>, tau: T, (u, vb): (T, T)) {
         let m = &self.model;
         let sg = T::of(self.s.mode.sigma());
         if sg != T::zero() {
             // Slip direction is fixed within the segment, so the work is σF·Δz exactly.
             self.s.dissipated += m.f_kin * sg * (x1[m.fz] - x0[m.fz]);
         }
-        let [_, (u, vb)] = self.base_motion(x0, x1, tau);
         if m.params.excitation == Excitation::External {
             (self.s.ub, self.s.vb) = (u, vb);
         }
