@@ -124,7 +124,8 @@ fn constant_base_acceleration_step_slides_for_half_a_period_then_sticks() {
                 (z + 3.0).abs() < 1e-12 && v.abs() < 1e-12 && o.stuck,
                 "t = {t}: z = {z}, v = {v}"
             );
-            assert!((o.friction_force - (-(-3.0) * 1.0 - a) * -1.0).abs() < 1e-12);
+            // Needed stick force f_req = −k z − m a = 3 − 2 = 1 N; the interface pushes the mass with −f_req.
+            assert!((o.friction_force + 1.0).abs() < 1e-12, "{}", o.friction_force);
             // The base moves on: x_base = a t²/2.
             assert!((o.x_base - 0.5 * a * t * t).abs() < 1e-9 * o.x_base);
         }
