@@ -29,15 +29,19 @@ fn invalid_parameters_are_typed_errors_that_name_the_parameter() {
     assert_eq!(Params::default().set("nope", 1.0), Err(ParamError::UnknownName));
 
     // Fields set directly are checked by validate() and by Simulator::new.
-    let mut p = Params::default();
-    p.m2 = -1.0;
+    let p = Params {
+        m2: -1.0,
+        ..Default::default()
+    };
     assert!(matches!(
         Simulator::<f64>::new(&p, 0.01),
         Err(ParamError::MustBePositive { name: "m2", .. })
     ));
-    let mut p = Params::default();
-    p.configuration = isolator_core::Configuration::SingleDof;
-    p.k1 = 0.0;
+    let p = Params {
+        configuration: isolator_core::Configuration::SingleDof,
+        k1: 0.0,
+        ..Default::default()
+    };
     assert_eq!(Simulator::<f64>::new(&p, 0.01).unwrap_err(), ParamError::NoTimeScale);
     for h in [0.0, -1.0, f64::NAN, f64::INFINITY] {
         assert!(matches!(
