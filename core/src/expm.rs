@@ -1,29 +1,15 @@
-//! Matrix exponential by scaling and squaring with a [13/13] Padé approximant
-//! (Higham 2005). nalgebra's `Matrix::exp` needs std; this one runs on the target.
+//! Matrix exponential by scaling and squaring with a Taylor kernel. nalgebra's `Matrix::exp`
+//! needs std (and a dozen temporaries); this one runs on the target in three matrices.
 
 use nalgebra::SMatrix;
 
 /// The matrices this crate exponentiates: the 7-state isolator systems.
 pub type Mat7 = SMatrix<f64, 7, 7>;
 
-const PADE13: [f64; 14] = [
-    64764752532480000.0,
-    32382376266240000.0,
-    7771770303897600.0,
-    1187353796428800.0,
-    129060195264000.0,
-    10559470521600.0,
-    670442572800.0,
-    33522128640.0,
-    1323241920.0,
-    40840800.0,
-    960960.0,
-    16380.0,
-    182.0,
-    1.0,
-];
-/// Largest 1-norm for which the [13/13] approximant is accurate to double precision.
-const THETA13: f64 = 5.371920351148152;
+/// Scaled norm bound and Taylor degree: for ‖A/2^s‖₁ ≤ 1/2 the truncation error of degree 18
+/// is below 0.5^19/19! ≈ 2e-23, far under double precision.
+const SCALED_NORM: f64 = 0.5;
+const DEGREE: usize = 18;
 
 fn norm1(a: &Mat7) -> f64 {
     (0..7)
@@ -31,33 +17,52 @@ fn norm1(a: &Mat7) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// `exp(A)`, or `None` if `A` is not finite (the Padé denominator is then singular).
-pub fn expm(a: &Mat7) -> Option<Mat7> {
+/// `exp(A) − I`, or `None` if `A` is not finite or too large to exponentiate.
+///
+/// Scaling and squaring with a Taylor kernel evaluated by Horner's rule: three 7×7 matrices of
+/// working memory (the firmware runs this with a few KiB of stack), and the result minus the
+/// identity directly, so its small entries keep full relative precision. Squaring uses
+/// (I + E)² − I = E·(2I + E) = 2E + E².
+pub fn expm_minus_identity(a: &Mat7) -> Option<Mat7> {
     if !a.iter().all(|x| x.is_finite()) {
         return None;
     }
-    let norm = norm1(a);
-    let squarings = if norm > THETA13 {
-        libm::ceil(libm::log2(norm / THETA13)) as i32
-    } else {
-        0
-    };
-    if squarings > 1000 {
-        return None;
+    let mut scaled = *a;
+    let mut squarings = 0;
+    let mut norm = norm1(a);
+    while norm > SCALED_NORM {
+        // Halving is exact: no libm::exp2 (and its table) needed.
+        scaled *= 0.5;
+        norm *= 0.5;
+        squarings += 1;
+        if squarings > 1100 {
+            return None;
+        }
     }
-    let a = a * libm::exp2(-(squarings as f64));
-    let b = &PADE13;
-    let id = Mat7::identity();
-    let a2 = a * a;
-    let a4 = a2 * a2;
-    let a6 = a4 * a2;
-    let u = a * (a6 * (a6 * b[13] + a4 * b[11] + a2 * b[9]) + a6 * b[7] + a4 * b[5] + a2 * b[3] + id * b[1]);
-    let v = a6 * (a6 * b[12] + a4 * b[10] + a2 * b[8]) + a6 * b[6] + a4 * b[4] + a2 * b[2] + id * b[0];
-    let mut r = (v - u).lu().solve(&(v + u))?;
+    // E = A (I + A/2 (I + A/3 (… (I + A/n)))) − I  =  A·P with P = I + A/2·(…)
+    let mut p = Mat7::identity();
+    let mut t = Mat7::zeros();
+    for k in (2..=DEGREE).rev() {
+        scaled.mul_to(&p, &mut t);
+        t /= k as f64;
+        p.copy_from(&t);
+        for i in 0..7 {
+            p[(i, i)] += 1.0;
+        }
+    }
+    let mut e = Mat7::zeros();
+    scaled.mul_to(&p, &mut e);
     for _ in 0..squarings {
-        r = r * r;
+        e.mul_to(&e, &mut t);
+        e *= 2.0;
+        e += &t;
     }
-    r.iter().all(|x| x.is_finite()).then_some(r)
+    e.iter().all(|x| x.is_finite()).then_some(e)
+}
+
+/// `exp(A)`, or `None` if `A` is not finite.
+pub fn expm(a: &Mat7) -> Option<Mat7> {
+    expm_minus_identity(a).map(|e| e + Mat7::identity())
 }
 
 #[cfg(test)]
@@ -67,7 +72,7 @@ mod tests {
         let ours = expm(&a).unwrap();
         let reference = a.exp();
         let err = (ours - reference).abs().max() / reference.abs().max().max(1.0);
-        // Both are [13/13] Padé with squaring: they agree to rounding times the norm.
+        // nalgebra uses [13/13] Padé with fewer squarings: both agree to rounding times the norm.
         let tol = 1e-15 * norm1(&a).max(10.0);
         assert!(err < tol, "relative error {err:e} > {tol:e} for\n{a}");
     }

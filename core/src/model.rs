@@ -5,7 +5,7 @@
 //! 1 that carries the friction force. Between transitions x' = A_mode x, so one step is
 //! x(t+h) = Φ_mode x(t) with Φ_mode = exp(A_mode h), computed once per parameter set.
 
-use crate::expm::expm;
+use crate::expm::expm_minus_identity;
 use crate::params::{Configuration, Excitation, ParamError, Params};
 use crate::scalar::Real;
 use nalgebra::{SMatrix, SVector};
@@ -40,11 +40,11 @@ pub enum Mode {
 
 impl Mode {
     /// Direction of sliding, +1 / −1, or 0.
-    pub fn sigma(self) -> f64 {
+    pub fn sigma<T: Real>(self) -> T {
         match self {
-            Mode::SlipPos => 1.0,
-            Mode::SlipNeg => -1.0,
-            _ => 0.0,
+            Mode::SlipPos => T::one(),
+            Mode::SlipNeg => -T::one(),
+            _ => T::zero(),
         }
     }
 }
@@ -71,22 +71,22 @@ pub struct Model<T: Real> {
     /// the system's rates used to choose h, 1/s.
     pub step: T,
     pub h: T,
+    /// Longest advance accepted in one call, s (see [`crate::MAX_INTERNAL_STEPS_PER_CALL`]).
+    pub longest_call: T,
     pub rho: f64,
-    /// Continuous-time matrices; the slip ones are `a_free` with ∓F/m in the constant column.
+    /// Continuous-time matrices of the free and the stuck system. Sliding is the free system
+    /// plus σ·F·`a_slip_col` in the constant column (so F can change without any exponential).
     pub a_free: Matrix<T>,
     pub a_stick: Matrix<T>,
-    a_slip_col: Vector<T>,
-    /// Increments Φ − I of the transition matrices over `h`: a step is x + (Φ − I)·x, which keeps
-    /// the small entries at full relative precision (in f32 the entries of Φ near 1 would round
-    /// to ±6e-8 per step, a drift that grows with the number of steps).
-    pub phi_free: Matrix<T>,
-    pub phi_stick: Matrix<T>,
-    pub phi_pos: Matrix<T>,
-    pub phi_neg: Matrix<T>,
-    /// Response of Φ's constant column to a unit friction force.
-    phi_unit_col: Vector<T>,
-    pub a_pos: Matrix<T>,
-    pub a_neg: Matrix<T>,
+    /// Constant column of A per newton of friction resisting positive slip, 1/kg.
+    pub a_slip_col: Vector<T>,
+    /// Increments Φ − I of the free and stuck transition matrices over `h`: a step is
+    /// x + (Φ − I)·x, which keeps the small entries at full relative precision (in f32 the
+    /// entries of Φ near 1 would round to ±6e-8 per step, a drift growing with the steps).
+    pub dphi_free: Matrix<T>,
+    pub dphi_stick: Matrix<T>,
+    /// Constant column of Φ per newton of friction resisting positive slip.
+    pub dphi_slip_col: Vector<T>,
     /// f_req = r·x: the friction force that keeps the friction DOF stuck, N
     /// (the same sign convention as the kinetic force σF).
     pub r_stick: Vector<T>,
@@ -182,13 +182,13 @@ impl<T: Real> Model<T> {
         }
         let h = h_max / steps;
 
-        let id = SMatrix::<f64, N, N>::identity();
-        let phi_free = expm(&(a * h)).ok_or(ParamError::BadStep { value: h })? - id;
-        let phi_unit = expm(&(a_unit * h)).ok_or(ParamError::BadStep { value: h })? - id;
-        let phi_stick = expm(&(a_stick * h)).ok_or(ParamError::BadStep { value: h })? - id;
-        let unit_col = phi_unit.column(ONE) - phi_free.column(ONE);
         let mut a_slip_col = SVector::<f64, N>::zeros();
         a_slip_col[fv] = -1.0 / fm;
+        let bad = ParamError::BadStep { value: h };
+        let dphi_free = expm_minus_identity(&(a * h)).ok_or(bad)?;
+        let dphi_stick = expm_minus_identity(&(a_stick * h)).ok_or(bad)?;
+        // The unit friction column: exponential of the free system with it in the constant column.
+        let dphi_slip_col = expm_minus_identity(&(a_unit * h)).ok_or(bad)?.column(ONE).map(T::of);
 
         let mut m = Model {
             params: p,
@@ -203,17 +203,14 @@ impl<T: Real> Model<T> {
             amp: T::of(amp),
             step: T::of(h_max),
             h: T::of(h),
+            longest_call: T::of(h * crate::stepper::MAX_INTERNAL_STEPS_PER_CALL),
             rho,
             a_free: cast(&a),
             a_stick: cast(&a_stick),
             a_slip_col: a_slip_col.map(T::of),
-            phi_free: cast(&phi_free),
-            phi_stick: cast(&phi_stick),
-            phi_pos: cast(&phi_free),
-            phi_neg: cast(&phi_free),
-            phi_unit_col: unit_col.map(T::of),
-            a_pos: cast(&a),
-            a_neg: cast(&a),
+            dphi_free: cast(&dphi_free),
+            dphi_stick: cast(&dphi_stick),
+            dphi_slip_col,
             r_stick: r_stick.map(T::of),
             r_stick_dot: r_stick_dot.map(T::of),
             slip_slope_pos: Vector::zeros(),
@@ -231,41 +228,43 @@ impl<T: Real> Model<T> {
         self.params = p;
         self.f_kin = T::of(f);
         self.f_static = T::of(p.static_friction());
-        let fk = self.f_kin;
-        for (sigma, phi, a) in [
-            (T::one(), &mut self.phi_pos, &mut self.a_pos),
-            (-T::one(), &mut self.phi_neg, &mut self.a_neg),
-        ] {
-            *phi = self.phi_free;
-            *a = self.a_free;
-            let col = self.phi_free.column(ONE) + self.phi_unit_col * (sigma * fk);
-            phi.set_column(ONE, &col);
-            let col = self.a_free.column(ONE) + self.a_slip_col * (sigma * fk);
-            a.set_column(ONE, &col);
-        }
-        self.slip_slope_pos = self.a_pos.row(self.fv).transpose();
-        self.slip_slope_neg = -self.a_neg.row(self.fv).transpose();
+        let mut slope = self.a_free.row(self.fv).transpose();
+        slope[ONE] = -self.f_kin / self.fm;
+        self.slip_slope_pos = slope;
+        slope[ONE] = self.f_kin / self.fm;
+        self.slip_slope_neg = -slope;
         self.modes = p.friction_law == crate::params::FrictionLaw::Coulomb && p.F > 0.0;
         Ok(())
     }
 
     /// Continuous-time matrix of a mode.
-    pub fn a(&self, mode: Mode) -> &Matrix<T> {
+    pub fn a(&self, mode: Mode) -> Matrix<T> {
         match mode {
-            Mode::Free => &self.a_free,
-            Mode::SlipPos => &self.a_pos,
-            Mode::SlipNeg => &self.a_neg,
-            Mode::Stick => &self.a_stick,
+            Mode::Stick => self.a_stick,
+            _ => {
+                let mut a = self.a_free;
+                let col = a.column(ONE) + self.a_slip_col * (mode.sigma::<T>() * self.f_kin);
+                a.set_column(ONE, &col);
+                a
+            }
         }
     }
 
-    /// Increment Φ − I of a mode's transition matrix over the internal step `h`.
-    pub fn dphi(&self, mode: Mode) -> &Matrix<T> {
+    /// Row `i` of the mode's A times x: the rate of state `i`.
+    pub fn rate(&self, mode: Mode, i: usize, x: &Vector<T>) -> T {
         match mode {
-            Mode::Free => &self.phi_free,
-            Mode::SlipPos => &self.phi_pos,
-            Mode::SlipNeg => &self.phi_neg,
-            Mode::Stick => &self.phi_stick,
+            Mode::Stick => self.a_stick.row(i).transpose().dot(x),
+            _ => self.a_free.row(i).transpose().dot(x) + self.a_slip_col[i] * mode.sigma::<T>() * self.f_kin,
+        }
+    }
+
+    /// The exact flow over one internal step `h`.
+    #[inline]
+    pub fn flow(&self, mode: Mode, x: &Vector<T>) -> Vector<T> {
+        match mode {
+            Mode::Stick => x + self.dphi_stick * x,
+            Mode::Free => x + self.dphi_free * x,
+            _ => x + self.dphi_free * x + self.dphi_slip_col * (mode.sigma::<T>() * self.f_kin),
         }
     }
 

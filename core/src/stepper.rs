@@ -1,6 +1,6 @@
 //! The exact fixed-step stepper: per-mode exact flows, transitions located inside the step.
 
-use crate::model::{Matrix, Mode, Model, Vector, HC, HS, N, ONE, V1, V2, Z1, Z2};
+use crate::model::{Mode, Model, Vector, HC, HS, N, ONE, V1, V2, Z1, Z2};
 use crate::outputs::Outputs;
 use crate::params::{Excitation, FrictionLaw, ParamError, Params};
 use crate::poly::Poly;
@@ -93,14 +93,6 @@ pub struct Simulator<T: Real> {
 
 fn dot<T: Real>(a: &Vector<T>, b: &Vector<T>) -> T {
     a.dot(b)
-}
-
-fn row_dot<T: Real>(m: &Matrix<T>, row: usize, x: &Vector<T>) -> T {
-    let mut acc = T::zero();
-    for j in 0..N {
-        acc += m[(row, j)] * x[j];
-    }
-    acc
 }
 
 /// Could a function with values g0, g1 and slopes d0, d1 at the ends of [0, tau] reach zero
@@ -330,7 +322,7 @@ impl<T: Real> Simulator<T> {
         if !(a_start.is_finite() && a_end.is_finite()) {
             return Err(StepError::BadInput);
         }
-        if !((dt / self.model.h).as_f64() <= MAX_INTERNAL_STEPS_PER_CALL) {
+        if !(dt <= self.model.longest_call) {
             return Err(StepError::TooLong);
         }
         if self.model.params.excitation == Excitation::External {
@@ -428,7 +420,7 @@ impl<T: Real> Simulator<T> {
         }
         let x = Vector::from(self.s.x);
         if tau == self.model.h && !self.s.just_switched {
-            let xn = x + self.model.dphi(self.s.mode) * x;
+            let xn = self.model.flow(self.s.mode, &x);
             let base = self.base_motion(&x, &xn, tau);
             let quiet = !(watch && self.may_transition(&x, &xn, tau));
             if quiet && !self.may_exceed_peak(&x, &xn, tau, base) {
@@ -502,7 +494,7 @@ impl<T: Real> Simulator<T> {
     /// [`Self::accept`] with the base displacement and velocity at the end already known.
     fn accept_with_base(&mut self, x0: &Vector<T>, x1: &Vector<T>, tau: T, (u, vb): (T, T)) {
         let m = &self.model;
-        let sg = T::of(self.s.mode.sigma());
+        let sg = self.s.mode.sigma::<T>();
         if sg != T::zero() {
             // Slip direction is fixed within the segment, so the work is σF·Δz exactly.
             self.s.dissipated += m.f_kin * sg * (x1[m.fz] - x0[m.fz]);
@@ -526,7 +518,7 @@ impl<T: Real> Simulator<T> {
     /// extrema of |x1|, |x2| inside it.
     fn taylor_segment(&mut self, x: &Vector<T>, tau: T, watch: bool) -> (T, Option<Event<T>>) {
         let n = T::TAYLOR_TERMS;
-        let a = *self.model.a(self.s.mode);
+        let a = self.model.a(self.s.mode);
         let mut u = [Vector::<T>::zeros(); crate::scalar::MAX_TAYLOR_TERMS + 1];
         u[0] = *x;
         for k in 1..=n {
@@ -548,7 +540,7 @@ impl<T: Real> Simulator<T> {
             let mut rows = [(Vector::<T>::zeros(), T::zero()); 2];
             let count = match self.s.mode {
                 Mode::SlipPos | Mode::SlipNeg => {
-                    rows[0].0[m.fv] = T::of(self.s.mode.sigma());
+                    rows[0].0[m.fv] = self.s.mode.sigma::<T>();
                     1
                 }
                 Mode::Stick => {
@@ -747,8 +739,7 @@ impl<T: Real> Simulator<T> {
             Excitation::VersedSine => (T::zero(), T::zero(), T::zero()),
             Excitation::External => (self.s.ub, self.s.vb, x[HC]),
         };
-        let a_mat = m.a(self.s.mode);
-        let accel = |v: usize| row_dot(a_mat, v, &x) + ab;
+        let accel = |v: usize| m.rate(self.s.mode, v, &x) + ab;
         let friction = match self.s.mode {
             Mode::SlipPos => -m.f_kin,
             Mode::SlipNeg => m.f_kin,
