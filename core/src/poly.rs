@@ -50,13 +50,13 @@ impl<T: Real> Poly<T> {
         v
     }
 
-    pub fn derivative(&self) -> Self {
-        let mut d = Poly::zero(self.n.saturating_sub(1));
+    /// Writes the derivative into `d`.
+    pub fn derivative_into(&self, d: &mut Self) {
+        d.n = self.n.saturating_sub(1);
         for k in 1..=self.n {
             d.c[k - 1] = self.c[k] * T::of(k as f64);
             d.mag[k - 1] = self.mag[k] * T::of(k as f64);
         }
-        d
     }
 
     /// A value is "below zero" only beyond its own rounding error, so that a touch of zero

@@ -567,46 +567,35 @@ impl<T: Real> Simulator<T> {
         }
         let t_stop = event_at.unwrap_or(tau);
 
-        // Extrema of the absolute displacements within [0, t_stop].
-        let mut base = Poly::zero(n);
-        match m.params.excitation {
-            Excitation::VersedSine if self.s.pulse_active => {
-                for k in 0..=n {
-                    base.c[k] = m.half_u * (u[k][ONE] - u[k][HC]);
-                }
-            }
-            Excitation::VersedSine => {}
-            Excitation::External => {
-                base.c[0] = self.s.ub;
-                base.c[1] = self.s.vb;
-                base.c[2] = x[HC] * T::of(0.5);
-                base.c[3] = x[HS] / T::of(6.0);
-            }
-        }
-        // Extrema of x1, x2 (with the base) and of x1 − x2, located on the flow's polynomials.
+        // Extrema of x1, x2 (with the base) and of x1 − x2 within [0, t_stop], located on the
+        // flow's polynomials; two polynomial buffers serve all three (the firmware's stack).
+        let pulse = m.params.excitation == Excitation::VersedSine;
+        let (ub, vb, c0, s0) = (self.s.ub, self.s.vb, x[HC], x[HS]);
+        let base = |k: usize| match (pulse, k) {
+            (true, _) if self.s.pulse_active => m.half_u * (u[k][ONE] - u[k][HC]),
+            (true, _) => T::zero(),
+            (false, 0) => ub,
+            (false, 1) => vb,
+            (false, 2) => c0 * T::of(0.5),
+            (false, 3) => s0 / T::of(6.0),
+            (false, _) => T::zero(),
+        };
         let mut peaks = self.s.peak;
-        let displacement = |i: usize, with_base: bool| {
-            let mut p = if with_base { base } else { Poly::zero(n) };
+        let (mut p, mut d) = (Poly::zero(n), Poly::zero(n));
+        let two = m.params.dofs() == 2;
+        for (i, quantity) in [(0, (Z1, None)), (1, (Z2, None)), (2, (Z1, Some(Z2)))]
+            .iter()
+            .take(if two { 3 } else { 1 })
+        {
             for k in 0..=n {
-                p.c[k] += u[k][i];
-                p.mag[k] = p.mag[k].max(u[k][i].abs());
+                p.c[k] = match quantity.1 {
+                    None => u[k][quantity.0] + base(k),
+                    Some(minus) => u[k][quantity.0] - u[k][minus],
+                };
             }
-            p
-        };
-        let mut watch = |i: usize, p: Poly<T>| {
-            let peak = &mut peaks[i];
-            p.derivative()
-                .for_each_sign_change(t_stop, |r| *peak = peak.max(p.eval(r).abs()));
-        };
-        watch(0, displacement(Z1, true));
-        if m.params.dofs() == 2 {
-            watch(1, displacement(Z2, true));
-            let mut rel = displacement(Z1, false);
-            for k in 0..=n {
-                rel.c[k] -= u[k][Z2];
-                rel.mag[k] = rel.mag[k].max(u[k][Z2].abs());
-            }
-            watch(2, rel);
+            p.derivative_into(&mut d);
+            let peak = &mut peaks[*i];
+            d.for_each_sign_change(t_stop, |r| *peak = peak.max(p.eval(r).abs()));
         }
         self.s.peak = peaks;
 
