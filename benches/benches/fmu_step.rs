@@ -1,6 +1,7 @@
 //! Cost of one FMI 2.0 communication step through the FMU's C exports (fmi2DoStep + fmi2GetReal
 //! of all 15 outputs) against the native core's step + outputs, one internal step per
 //! communication step, sliding in the free-vibration phase (no transition nearby).
+//! The same through the FMI 3.0 exports (fmi3DoStep + fmi3GetFloat64), which share the layer.
 //! Each iteration is 100 round trips: divide the times by 100.
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -118,5 +119,72 @@ fn fmi2(c: &mut Criterion) {
     });
 }
 
-criterion_group!(fmu_benches, native, fmi2);
+struct Instance3(fmi_sys::fmi3::fmi3Instance, f64);
+
+impl Drop for Instance3 {
+    fn drop(&mut self) {
+        unsafe { friction_isolator::fmi3::fmi3FreeInstance(self.0) };
+    }
+}
+
+fn instance3(h: f64) -> Instance3 {
+    use friction_isolator::fmi3 as f3;
+    let name = CString::new("bench3").unwrap();
+    let t = CString::new(friction_isolator::model_description::instantiation_token()).unwrap();
+    let ok = fmi_sys::fmi3::fmi3Status_fmi3OK;
+    unsafe {
+        let c = f3::fmi3InstantiateCoSimulation(
+            name.as_ptr(),
+            t.as_ptr(),
+            std::ptr::null(),
+            false,
+            false,
+            false,
+            false,
+            std::ptr::null(),
+            0,
+            std::ptr::null_mut(),
+            None,
+            None,
+        );
+        assert!(!c.is_null());
+        assert_eq!(f3::fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0), ok);
+        assert_eq!(f3::fmi3SetFloat64(c, &by_name("F").unwrap().vr, 1, &0.5, 1), ok);
+        assert_eq!(f3::fmi3ExitInitializationMode(c), ok);
+        let mut t = 0.0;
+        let (mut a, mut b, mut e, mut l) = (false, false, false, 0.0);
+        for _ in 0..1200 {
+            assert_eq!(f3::fmi3DoStep(c, t, h, true, &mut a, &mut b, &mut e, &mut l), ok);
+            t += h;
+        }
+        Instance3(c, t)
+    }
+}
+
+fn fmi3(c: &mut Criterion) {
+    use friction_isolator::fmi3 as f3;
+    let h = step();
+    let vrs: Vec<u32> = OUTPUTS.iter().map(|o| by_name(o.name).unwrap().vr).collect();
+    c.bench_function("round_trip_x100/fmi3DoStep_fmi3GetFloat64", |b| {
+        b.iter_batched_ref(
+            || instance3(h),
+            |i| {
+                let mut out = [0.0; 15];
+                let (mut a, mut b, mut e, mut l) = (false, false, false, 0.0);
+                for _ in 0..100 {
+                    unsafe {
+                        f3::fmi3DoStep(i.0, i.1, black_box(h), true, &mut a, &mut b, &mut e, &mut l);
+                        f3::fmi3GetFloat64(i.0, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len());
+                    }
+                    i.1 += h;
+                    black_box(&out);
+                }
+                out
+            },
+            criterion::BatchSize::SmallInput,
+        )
+    });
+}
+
+criterion_group!(fmu_benches, native, fmi2, fmi3);
 criterion_main!(fmu_benches);

@@ -1,0 +1,668 @@
+//! The generic FMI layer: one instance with an explicit state machine, value access through
+//! the variable table, the communication step, FMU state snapshots and their byte format.
+//! Nothing here knows the C types of an FMI version; `fmi2.rs` and `fmi3.rs` adapt it to the
+//! C APIs of FMI 2.0 and FMI 3.0 (the differences are in [`Version`]).
+
+use crate::model_description::{guid, instantiation_token, LOG_CATEGORIES};
+use crate::variables::{by_vr, Causality, Source, Type, Variability, Variable};
+use isolator_core::{Excitation, Params, Simulator, State};
+use serde::{Deserialize, Serialize};
+
+/// Status of a call, the FMI meaning.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    Ok,
+    Warning,
+    Discard,
+    Error,
+    Fatal,
+}
+
+/// The FMI version an instance was made through: it decides which variables exist, the names
+/// in messages, the token of serialized states and whether early return is possible.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Version {
+    Fmi2,
+    Fmi3,
+}
+
+impl Version {
+    /// The guid (FMI 2.0) or instantiationToken (FMI 3.0) of this interface.
+    pub fn token(self) -> String {
+        match self {
+            Version::Fmi2 => guid(),
+            Version::Fmi3 => instantiation_token(),
+        }
+    }
+}
+
+/// Value type of a get/set call.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// fmi2Real / fmi3Float64.
+    Real,
+    /// fmi2Integer / fmi3Int32 (the enumerations).
+    Integer,
+    /// fmi3Boolean (values as 0.0 / 1.0).
+    Boolean,
+}
+
+/// What a failed call returns: the status and the message logged.
+pub type Failure = (Status, String);
+
+/// Result of a call of the layer.
+pub type CallResult<T = ()> = Result<T, Failure>;
+
+/// An error that leaves the instance as it was.
+pub fn error<T>(msg: impl Into<String>) -> CallResult<T> {
+    Err((Status::Error, msg.into()))
+}
+
+/// States of the FMI co-simulation state machine, as bits so that each function can list
+/// the states it is allowed in.
+pub mod states {
+    pub const INSTANTIATED: u32 = 1 << 0;
+    pub const INITIALIZATION_MODE: u32 = 1 << 1;
+    pub const STEP_COMPLETE: u32 = 1 << 2;
+    pub const TERMINATED: u32 = 1 << 3;
+    /// After a failure that may have left the instance inconsistent (a caught panic):
+    /// only reading, reset and free are allowed.
+    pub const ERROR: u32 = 1 << 4;
+    pub const ANY: u32 = INSTANTIATED | INITIALIZATION_MODE | STEP_COMPLETE | TERMINATED | ERROR;
+
+    /// Name of a single state, for the log.
+    pub fn name(s: u32) -> &'static str {
+        match s {
+            INSTANTIATED => "Instantiated",
+            INITIALIZATION_MODE => "InitializationMode",
+            STEP_COMPLETE => "StepComplete",
+            TERMINATED => "Terminated",
+            ERROR => "Error",
+            _ => "?",
+        }
+    }
+}
+
+/// The importer's logger: (status, category, message). Wraps the C callback with the
+/// instance name and the importer's environment pointer.
+pub type LogFn = Box<dyn Fn(Status, &str, &str) + Send>;
+
+/// Relative tolerance of the communication-point check (accumulated rounding of the importer's
+/// time; 1e-9 of the time scale, at least 1e-12 s).
+pub const TIME_TOLERANCE: f64 = 1e-9;
+
+/// Marker stored first in an [`Instance`] and a [`Snapshot`] to recognise stale pointers.
+pub const INSTANCE_TAG: u64 = 0x4649_534f_494e_5354; // "FISOINST"
+pub const SNAPSHOT_TAG: u64 = 0x4649_534f_534e_4150; // "FISOSNAP"
+
+/// One FMU instance.
+pub struct Instance {
+    /// [`INSTANCE_TAG`] while alive.
+    pub tag: u64,
+    pub name: String,
+    pub version: Version,
+    /// FMI 3.0 `earlyReturnAllowed` of fmi3InstantiateCoSimulation (kept across reset).
+    pub early_return_allowed: bool,
+    log: LogFn,
+    /// Debug-logging categories switched on (indices into [`LOG_CATEGORIES`]).
+    debug: [bool; LOG_CATEGORIES.len()],
+    pub state: u32,
+    setup: Setup,
+    /// The running simulator: built on first need, dropped when a fixed parameter changes.
+    sim: Option<Simulator<f64>>,
+    /// Snapshots this instance handed out (fmi2GetFMUstate / fmi2DeSerializeFMUstate), by address.
+    pub snapshots: Vec<*mut Snapshot>,
+}
+
+// SAFETY: the raw pointers in `snapshots` are owned boxes used only through this instance.
+unsafe impl Send for Instance {}
+
+/// Everything but the simulator's dynamic state: what fmi2Reset restores to its defaults.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Setup {
+    pub params: Params,
+    /// Base acceleration input a_in (m/s²) and its derivative (m/s³) for the next step.
+    pub a_in: f64,
+    pub a_in_der: f64,
+    pub start_time: f64,
+    pub stop_time: Option<f64>,
+    /// Nominal step (s) the simulator's internal steps divide: the first communication step.
+    pub h: Option<f64>,
+    /// FMI 3.0 parameter `early_return_at_events`.
+    pub early_return: bool,
+}
+
+impl Default for Setup {
+    fn default() -> Self {
+        Setup {
+            params: Params::default(),
+            a_in: 0.0,
+            a_in_der: 0.0,
+            start_time: 0.0,
+            stop_time: None,
+            h: None,
+            early_return: false,
+        }
+    }
+}
+
+/// What an FMU state holds: the setup and the simulator's dynamic state (None before
+/// initialization ended).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Saved {
+    pub setup: Setup,
+    pub sim: Option<State<f64>>,
+}
+
+/// A saved FMU state (fmi2FMUstate points at one).
+pub struct Snapshot {
+    pub tag: u64,
+    pub saved: Saved,
+}
+
+/// Version of the serialized FMU state format.
+pub const STATE_FORMAT_VERSION: u16 = 2;
+const STATE_MAGIC: &[u8; 4] = b"FISO";
+
+/// The serialized payload.
+#[derive(Serialize, Deserialize)]
+struct Serialized {
+    /// guid (FMI 2.0) or instantiationToken (FMI 3.0) of the interface that saved it.
+    guid: String,
+    saved: Saved,
+}
+
+/// Nominal step used before any communication step is known (the default experiment's).
+const FALLBACK_STEP: f64 = crate::model_description::DEFAULT_EXPERIMENT.2;
+
+/// A simulator for `setup` at rest (held input applied), or in `state`.
+fn build(setup: &Setup, state: Option<&State<f64>>) -> CallResult<Simulator<f64>> {
+    let h = setup.h.unwrap_or(FALLBACK_STEP);
+    let mut sim = Simulator::<f64>::new(&setup.params, h).map_err(|e| (Status::Error, e.to_string()))?;
+    if setup.params.excitation == Excitation::External {
+        sim.set_base_acceleration(setup.a_in)
+            .map_err(|e| (Status::Error, e.to_string()))?;
+    }
+    if let Some(s) = state {
+        sim.set_state(s).map_err(|e| {
+            (
+                Status::Error,
+                format!("the saved state does not fit the parameters: {e}"),
+            )
+        })?;
+    }
+    Ok(sim)
+}
+
+impl Instance {
+    pub fn new(name: String, log: LogFn, version: Version) -> Self {
+        Instance {
+            tag: INSTANCE_TAG,
+            name,
+            version,
+            early_return_allowed: false,
+            log,
+            debug: [false; LOG_CATEGORIES.len()],
+            state: states::INSTANTIATED,
+            setup: Setup::default(),
+            sim: None,
+            snapshots: vec![],
+        }
+    }
+
+    /// Logs `msg` in `category` with `status` (errors and warnings always; others if switched on).
+    pub fn log(&self, status: Status, category: &str, msg: &str) {
+        let always = matches!(category, "logStatusError" | "logStatusWarning");
+        if always || self.logging(category) {
+            (self.log)(status, category, msg);
+        }
+    }
+
+    /// Whether a debug category is on (to skip formatting messages nobody reads).
+    pub fn logging(&self, category: &str) -> bool {
+        LOG_CATEGORIES
+            .iter()
+            .position(|(c, _)| *c == category)
+            .is_some_and(|i| self.debug[i])
+    }
+
+    /// fmi2SetDebugLogging: `categories` empty switches all on (or off).
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> CallResult {
+        if categories.is_empty() {
+            self.debug = [on; LOG_CATEGORIES.len()];
+            return Ok(());
+        }
+        let mut debug = self.debug;
+        for c in categories {
+            match LOG_CATEGORIES.iter().position(|(n, _)| n == c) {
+                Some(i) => debug[i] = on,
+                None => {
+                    let known: Vec<&str> = LOG_CATEGORIES.iter().map(|c| c.0).collect();
+                    return error(format!("unknown log category `{c}`; known: {}", known.join(", ")));
+                }
+            }
+        }
+        self.debug = debug;
+        Ok(())
+    }
+
+    /// The guid / instantiationToken of this instance's interface.
+    pub fn token(&self) -> String {
+        self.version.token()
+    }
+
+    /// The variable `vr` of this instance's interface.
+    pub fn var(&self, vr: u32) -> CallResult<&'static Variable> {
+        match by_vr(vr) {
+            Some(v) if !(v.fmi3_only && self.version == Version::Fmi2) => Ok(v),
+            _ => error(format!("unknown value reference {vr}")),
+        }
+    }
+
+    /// Checks that the call `function` is allowed in the current state.
+    pub fn check_state(&self, function: &str, allowed: u32) -> CallResult {
+        if self.state & allowed == 0 {
+            let names: Vec<&str> = (0..5)
+                .filter(|bit| allowed & (1 << bit) != 0)
+                .map(|bit| states::name(1 << bit))
+                .collect();
+            return error(format!(
+                "{function}: illegal call sequence: the instance is in state {}, allowed only in {}",
+                states::name(self.state),
+                names.join(", ")
+            ));
+        }
+        Ok(())
+    }
+
+    /// fmi2Reset: back to the state just after instantiation, defaults included.
+    pub fn reset(&mut self) {
+        self.setup = Setup::default();
+        self.sim = None;
+        self.state = states::INSTANTIATED;
+    }
+
+    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> CallResult {
+        if !start.is_finite() {
+            return error(format!("startTime {start} is not finite"));
+        }
+        if let Some(stop) = stop {
+            if !(stop.is_finite() && stop >= start) {
+                return error(format!("stopTime {stop} is not a finite time >= startTime {start}"));
+            }
+        }
+        self.setup.start_time = start;
+        self.setup.stop_time = stop;
+        Ok(())
+    }
+
+    pub fn enter_initialization(&mut self) -> CallResult {
+        self.state = states::INITIALIZATION_MODE;
+        Ok(())
+    }
+
+    /// Initialization ends only if the parameters are valid (the simulator builds).
+    pub fn exit_initialization(&mut self) -> CallResult {
+        self.simulator()?;
+        self.state = states::STEP_COMPLETE;
+        Ok(())
+    }
+
+    /// The simulator, built if needed.
+    fn simulator(&mut self) -> CallResult<&mut Simulator<f64>> {
+        if self.sim.is_none() {
+            self.sim = Some(build(&self.setup, None)?);
+        }
+        Ok(self.sim.as_mut().expect("just built"))
+    }
+
+    /// Instance time (s): start time plus the simulator's time.
+    pub fn time(&self) -> f64 {
+        self.setup.start_time + self.sim.as_ref().map_or(0.0, |s| s.time())
+    }
+
+    /// Reads variables as floats (reals, and enumerations as their integer).
+    pub fn get_many(&mut self, vrs: &[u32], values: &mut [f64], kind: Kind) -> CallResult {
+        let mut outputs = None;
+        for (vr, value) in vrs.iter().zip(values.iter_mut()) {
+            let var = self.var(*vr)?;
+            check_type(var, kind, self.version)?;
+            *value = match var.source {
+                Source::EarlyReturn => self.setup.early_return as u8 as f64,
+                Source::Time => self.time(),
+                Source::Param(i) => self.setup.params.get_index(i).unwrap_or(f64::NAN),
+                Source::NaturalPeriod => self.setup.params.first_natural_period().unwrap_or(0.0),
+                Source::BaseAcceleration => self.setup.a_in,
+                Source::Output(k) => {
+                    if outputs.is_none() {
+                        outputs = Some(
+                            self.simulator()
+                                .map_err(|(s, e)| (s, format!("cannot compute the outputs: {e}")))?
+                                .outputs()
+                                .to_array(),
+                        );
+                    }
+                    outputs.as_ref().map_or(f64::NAN, |o| o[k])
+                }
+            };
+        }
+        Ok(())
+    }
+
+    /// Writes variables; all are checked before any changes (all or nothing).
+    pub fn set_many(&mut self, vrs: &[u32], values: &[f64], kind: Kind) -> CallResult {
+        let mut setup = self.setup.clone();
+        let running = self.state & (states::STEP_COMPLETE | states::TERMINATED) != 0;
+        let mut fixed_changed = false;
+        let mut input_changed = false;
+        for (vr, value) in vrs.iter().zip(values.iter()) {
+            let var = self.var(*vr)?;
+            check_type(var, kind, self.version)?;
+            match var.source {
+                Source::EarlyReturn => {
+                    if running {
+                        return error(format!(
+                            "parameter `{}` is fixed: it can be set only before initialization ends \
+                             (the instance is in state {})",
+                            var.name,
+                            states::name(self.state)
+                        ));
+                    }
+                    setup.early_return = *value != 0.0;
+                }
+                Source::Param(i) => {
+                    if running && var.variability != Variability::Tunable {
+                        return error(format!(
+                            "parameter `{}` is fixed: it can be set only before initialization ends \
+                             (the instance is in state {}); only `F` is tunable during a run",
+                            var.name,
+                            states::name(self.state)
+                        ));
+                    }
+                    setup
+                        .params
+                        .set_index(i, *value)
+                        .map_err(|e| (Status::Error, format!("`{}` = {value} rejected: {e}", var.name)))?;
+                    fixed_changed |= var.variability != Variability::Tunable;
+                }
+                Source::BaseAcceleration => {
+                    if !value.is_finite() {
+                        return error(format!("input `a_in` = {value} rejected: it must be finite"));
+                    }
+                    setup.a_in = *value;
+                    // A new value holds over the next step unless its derivative is set again.
+                    setup.a_in_der = 0.0;
+                    input_changed = true;
+                }
+                Source::NaturalPeriod | Source::Output(_) | Source::Time => {
+                    let what = match var.causality {
+                        Causality::Output => "an output",
+                        Causality::Independent => "the independent variable",
+                        _ => "a calculated parameter",
+                    };
+                    return error(format!(
+                        "variable `{}` (value reference {vr}) is {what} and cannot be set",
+                        var.name
+                    ));
+                }
+            }
+        }
+        if !running {
+            // Before initialization ends the simulator is rebuilt on next need.
+            self.setup = setup;
+            self.sim = None;
+            return Ok(());
+        }
+        debug_assert!(!fixed_changed);
+        let sim = self.simulator()?;
+        let mut next = sim.clone();
+        if setup.params.F != next.params().F {
+            next.set_friction(setup.params.F)
+                .map_err(|e| (Status::Error, e.to_string()))?;
+        }
+        if input_changed && setup.params.excitation == Excitation::External {
+            // Direct feedthrough: the outputs at the current time see the new input at once.
+            next.set_base_acceleration(setup.a_in)
+                .map_err(|e| (Status::Error, e.to_string()))?;
+        }
+        self.sim = Some(next);
+        self.setup = setup;
+        Ok(())
+    }
+
+    /// fmi2SetRealInputDerivatives for `a_in` (order 1 only): the input ramps over the next step.
+    pub fn set_input_derivative(&mut self, vr: u32, order: i32, value: f64) -> CallResult {
+        if vr != crate::variables::VR_A_IN {
+            return error(format!(
+                "value reference {vr} is not the input `a_in`: only its derivative can be set"
+            ));
+        }
+        if order != 1 {
+            return error(format!(
+                "derivative order {order} of `a_in` is not supported (only 1: the input ramps linearly over the step)"
+            ));
+        }
+        if !value.is_finite() {
+            return error(format!("derivative of `a_in` = {value} rejected: it must be finite"));
+        }
+        self.setup.a_in_der = value;
+        Ok(())
+    }
+
+    /// fmi2DoStep / fmi3DoStep: advances exactly from `t` by `dt` (s), through every stick-slip
+    /// transition, or (FMI 3.0 with `earlyReturnAllowed` and `early_return_at_events`) up to the
+    /// first one only.
+    pub fn do_step(&mut self, t: f64, dt: f64) -> CallResult<StepResult> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return error(format!(
+                "communicationStepSize = {dt} rejected: it must be finite and > 0"
+            ));
+        }
+        let now = self.time();
+        let tol = TIME_TOLERANCE * now.abs().max(dt).max(1e-3);
+        if !t.is_finite() || (t - now).abs() > tol {
+            return error(format!(
+                "currentCommunicationPoint = {t} s but the instance is at time {now} s \
+                 (difference {:e} s, tolerance {tol:e} s)",
+                t - now
+            ));
+        }
+        if let Some(stop) = self.setup.stop_time {
+            if now + dt > stop + tol {
+                return error(format!(
+                    "a step of {dt} s from {now} s would end at {} s, past the stop time {stop} s",
+                    now + dt
+                ));
+            }
+        }
+        // The internal steps divide the first communication step (as the native backend's
+        // divide its output interval), so an importer stepping like the native backend
+        // reproduces it bit for bit; any other step is exact as well.
+        let at_start = self.sim.as_ref().is_none_or(|s| s.time() == 0.0);
+        if at_start && self.setup.h != Some(dt) {
+            let mut setup = self.setup.clone();
+            setup.h = Some(dt);
+            self.sim = Some(build(&setup, None)?);
+            self.setup = setup;
+        }
+        let (a0, der) = (self.setup.a_in, self.setup.a_in_der);
+        let early = self.version == Version::Fmi3 && self.early_return_allowed && self.setup.early_return;
+        let sim = self.simulator()?;
+        let events0 = sim.state().events;
+        let failed = |e: isolator_core::StepError| (Status::Error, format!("step of {dt} s at t = {now} s: {e}"));
+        let (advanced, early_return) = if early {
+            let adv = sim.advance_until_event(dt, a0, a0 + der * dt).map_err(failed)?;
+            (adv.advanced, adv.event.is_some() && adv.advanced < dt)
+        } else {
+            sim.advance(dt, a0, a0 + der * dt).map_err(failed)?;
+            (dt, false)
+        };
+        let events = sim.state().events - events0;
+        self.setup.a_in = a0 + der * advanced;
+        Ok(StepResult { events, early_return })
+    }
+
+    /// Everything an FMU state holds.
+    pub fn save(&self) -> Saved {
+        Saved {
+            setup: self.setup.clone(),
+            sim: self.sim.as_ref().map(|s| s.state()),
+        }
+    }
+
+    /// Restores an FMU state (checked like deserialized bytes; nothing changes on error).
+    pub fn restore(&mut self, saved: &Saved) -> CallResult {
+        let running = self.state & (states::STEP_COMPLETE | states::TERMINATED) != 0;
+        let sim = match &saved.sim {
+            Some(s) => Some(build(&saved.setup, Some(s))?),
+            None if running => return error(
+                "the FMU state was saved before initialization ended and cannot be restored into a running instance",
+            ),
+            None => None,
+        };
+        self.setup = saved.setup.clone();
+        self.sim = sim;
+        Ok(())
+    }
+
+    /// Is `p` a snapshot this instance handed out and has not freed?
+    pub fn owns(&self, p: *mut Snapshot) -> bool {
+        !p.is_null() && self.snapshots.contains(&p)
+    }
+}
+
+/// What [`Instance::do_step`] did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct StepResult {
+    /// Stick-slip transitions in the step.
+    pub events: u32,
+    /// The step stopped at a transition before its end (FMI 3.0 early return).
+    pub early_return: bool,
+}
+
+fn check_type(var: &Variable, kind: Kind, version: Version) -> CallResult {
+    let is = match var.ty {
+        Type::Real => Kind::Real,
+        Type::Integer(_) => Kind::Integer,
+        Type::Boolean => Kind::Boolean,
+    };
+    if is != kind {
+        let (article, name) = match (is, version) {
+            (Kind::Real, Version::Fmi2) => ("a", "Real"),
+            (Kind::Real, Version::Fmi3) => ("a", "Float64"),
+            (Kind::Integer, Version::Fmi2) => ("an", "Integer"),
+            (Kind::Integer, Version::Fmi3) => ("an", "Int32"),
+            (Kind::Boolean, _) => ("a", "Boolean"),
+        };
+        let prefix = match version {
+            Version::Fmi2 => "fmi2",
+            Version::Fmi3 => "fmi3",
+        };
+        return error(format!(
+            "variable `{}` (value reference {}) is {article} {name}; use {prefix}Get/Set{name}",
+            var.name, var.vr
+        ));
+    }
+    Ok(())
+}
+
+/// 64-bit FNV-1a (the serialized state's checksum).
+fn fnv64(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bytes {
+        h ^= *b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// Serializes a snapshot: `FISO`, format version (u16 LE), postcard(guid, data), FNV-1a-64 (LE).
+pub fn serialize(saved: &Saved, token: &str) -> CallResult<Vec<u8>> {
+    let payload = postcard::to_allocvec(&Serialized {
+        guid: token.to_string(),
+        saved: saved.clone(),
+    })
+    .map_err(|e| (Status::Error, format!("cannot serialize the FMU state: {e}")))?;
+    let mut out = Vec::with_capacity(payload.len() + 14);
+    out.extend_from_slice(STATE_MAGIC);
+    out.extend_from_slice(&STATE_FORMAT_VERSION.to_le_bytes());
+    out.extend_from_slice(&payload);
+    let sum = fnv64(&out);
+    out.extend_from_slice(&sum.to_le_bytes());
+    Ok(out)
+}
+
+/// Parses bytes made by [`serialize`] with the same `token`; anything else is rejected with the reason.
+pub fn deserialize(bytes: &[u8], token: &str) -> CallResult<Saved> {
+    let bad = |why: String| (Status::Error, format!("serialized FMU state rejected: {why}"));
+    if bytes.len() < 14 {
+        return Err(bad(format!("{} bytes is shorter than the 14-byte frame", bytes.len())));
+    }
+    if &bytes[..4] != STATE_MAGIC {
+        return Err(bad(
+            "it does not start with the FrictionIsolator state marker `FISO`".into()
+        ));
+    }
+    let version = u16::from_le_bytes([bytes[4], bytes[5]]);
+    if version != STATE_FORMAT_VERSION {
+        return Err(bad(format!(
+            "format version {version}, this FMU reads version {STATE_FORMAT_VERSION}"
+        )));
+    }
+    let (body, sum) = bytes.split_at(bytes.len() - 8);
+    let expected = u64::from_le_bytes(sum.try_into().unwrap_or([0; 8]));
+    if fnv64(body) != expected {
+        return Err(bad("checksum mismatch: the bytes are corrupt or truncated".into()));
+    }
+    let (s, rest): (Serialized, _) =
+        postcard::take_from_bytes(&body[6..]).map_err(|e| bad(format!("cannot decode: {e}")))?;
+    if !rest.is_empty() {
+        return Err(bad(format!("{} trailing bytes", rest.len())));
+    }
+    if s.guid != token {
+        return Err(bad(format!(
+            "it was saved by an FMU interface with token {}, this one is {token}",
+            s.guid
+        )));
+    }
+    let setup = &s.saved.setup;
+    setup
+        .params
+        .validate()
+        .map_err(|e| bad(format!("invalid parameters: {e}")))?;
+    if let Some(h) = setup.h {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(bad(format!("invalid nominal step {h}")));
+        }
+    }
+    if !(setup.a_in.is_finite() && setup.a_in_der.is_finite() && setup.start_time.is_finite()) {
+        return Err(bad("non-finite input or start time".into()));
+    }
+    Ok(s.saved)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn inst() -> Instance {
+        Instance::new("t".into(), Box::new(|_, _, _| {}), Version::Fmi2)
+    }
+
+    #[test]
+    fn serialize_round_trip_and_rejects_garbage() {
+        let mut i = inst();
+        i.enter_initialization().unwrap();
+        i.exit_initialization().unwrap();
+        i.do_step(0.0, 0.01).unwrap();
+        let g = guid();
+        let bytes = serialize(&i.save(), &g).unwrap();
+        assert_eq!(deserialize(&bytes, &g).unwrap(), i.save());
+        assert!(deserialize(&bytes, &instantiation_token()).is_err());
+        assert!(deserialize(&bytes[..bytes.len() - 1], &g).is_err());
+        let mut c = bytes.clone();
+        c[10] ^= 1;
+        assert!(deserialize(&c, &g).is_err());
+        assert!(deserialize(b"garbage garbage garbage", &g).is_err());
+    }
+}

@@ -1,0 +1,28 @@
+//! # isolator-fmu: the friction isolator as an FMI 2.0 and FMI 3.0 co-simulation FMU
+//!
+//! A small model surface ([`isolator_core::Simulator`], f64) behind one generic, defensive FMI
+//! layer in the style of the Modelica Reference-FMUs:
+//!
+//! - [`variables`]: the one variable table (value references, names, units, defaults), built
+//!   at compile time from the core's `PARAMETERS` and `OUTPUTS` (plus two FMI 3.0-only
+//!   variables: the parameter `early_return_at_events` and the independent `time`);
+//! - [`model_description`]: both `modelDescription.xml`s and their guid / instantiationToken,
+//!   generated from that table;
+//! - [`instance`]: the instance with its explicit state machine, value access, the exact
+//!   communication step (with early return at stick-slip transitions for FMI 3.0) and FMU state
+//!   snapshots (serde + postcard, versioned, token-checked), for both versions;
+//! - [`ffi`]: what the two C layers share: the guarded call path (state check, catch_unwind, one
+//!   logging path), pointer and array checks, snapshots;
+//! - [`fmi2`]: the 44 `fmi2*` C exports, [`fmi3`]: the 75 `fmi3*` C exports, side by side in
+//!   one binary on the `fmi-sys` bindgen types.
+//!
+//! No global mutable state: any number of instances can live at once, on different threads.
+//! `cargo xtask fmu` packages the cdylib as `target/fmu/FrictionIsolator.fmu` (FMI 2.0) and
+//! `target/fmu/FrictionIsolator-fmi3.fmu` (FMI 3.0).
+
+pub mod ffi;
+pub mod fmi2;
+pub mod fmi3;
+pub mod instance;
+pub mod model_description;
+pub mod variables;

@@ -1,0 +1,374 @@
+//! `modelDescription.xml`, generated from [`VARIABLES`] (never hand-edited), and the guid: a
+//! fingerprint of everything in it, so it changes whenever any variable, unit or capability does.
+
+use crate::variables::{Causality, Type, Variability, Variable, VARIABLES};
+use std::fmt::Write;
+
+/// The model's name (`modelName`, and the FMU's file name).
+pub const MODEL_NAME: &str = "FrictionIsolator";
+/// `modelIdentifier`: the shared library's file name without extension.
+pub const MODEL_IDENTIFIER: &str = "friction_isolator";
+
+/// Log categories: (name, description). `logStatusError` and `logStatusWarning` are always
+/// reported; the others only after fmi2SetDebugLogging switches them on.
+pub const LOG_CATEGORIES: &[(&str, &str)] = &[
+    (
+        "logStatusError",
+        "errors: illegal calls, rejected values, failed steps (always on)",
+    ),
+    ("logStatusWarning", "warnings (always on)"),
+    ("logEvents", "stick-slip transitions found during a communication step"),
+    ("logCalls", "every FMI call with its arguments"),
+];
+
+/// Default experiment: start, stop and communication step (s).
+pub const DEFAULT_EXPERIMENT: (f64, f64, f64) = (0.0, 10.0, 0.01);
+
+/// SI base-unit exponents (kg, m, s) of every unit symbol the core's tables use.
+pub fn base_unit(unit: &str) -> Option<(i32, i32, i32)> {
+    Some(match unit {
+        "1" => (0, 0, 0),
+        "kg" => (1, 0, 0),
+        "m" => (0, 1, 0),
+        "s" => (0, 0, 1),
+        "m/s" => (0, 1, -1),
+        "m/s2" => (0, 1, -2),
+        "N" => (1, 1, -2),
+        "N/m" => (1, 0, -2),
+        "N.s/m" => (1, 0, -1),
+        "J" => (1, 2, -2),
+        "s/m" => (0, -1, 1),
+        _ => return None,
+    })
+}
+
+/// Escapes text for an XML attribute.
+pub fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+fn causality(v: &Variable) -> &'static str {
+    match v.causality {
+        Causality::Parameter => "parameter",
+        Causality::CalculatedParameter => "calculatedParameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+        Causality::Independent => "independent",
+    }
+}
+
+fn variability(v: &Variable) -> &'static str {
+    match v.variability {
+        Variability::Fixed => "fixed",
+        Variability::Tunable => "tunable",
+        Variability::Discrete => "discrete",
+        Variability::Continuous => "continuous",
+    }
+}
+
+/// `initial` as the standard requires it for each causality (None: no attribute, inputs).
+fn initial(v: &Variable) -> Option<&'static str> {
+    match v.causality {
+        Causality::Parameter => Some("exact"),
+        Causality::CalculatedParameter | Causality::Output => Some("calculated"),
+        Causality::Input | Causality::Independent => None,
+    }
+}
+
+/// The variables of the FMI 2.0 interface (the FMI 3.0 one has all of [`VARIABLES`]).
+pub fn fmi2_variables() -> impl Iterator<Item = &'static Variable> {
+    VARIABLES.iter().filter(|v| !v.fmi3_only)
+}
+
+/// Units used by the table, in first-use order.
+fn units() -> Vec<&'static str> {
+    let mut u: Vec<&str> = vec![];
+    for v in VARIABLES.iter().filter(|v| !v.unit.is_empty()) {
+        if !u.contains(&v.unit) {
+            u.push(v.unit);
+        }
+    }
+    u
+}
+
+/// 1-based indices (in ModelVariables) of the outputs and of the initial unknowns
+/// (FMI 2.0 CS: outputs and calculated parameters, all with initial = calculated).
+pub fn model_structure() -> (Vec<usize>, Vec<usize>) {
+    let outputs = fmi2_variables()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Output)
+        .map(|(i, _)| i + 1)
+        .collect();
+    let initial = fmi2_variables()
+        .enumerate()
+        .filter(|(_, v)| matches!(v.causality, Causality::Output | Causality::CalculatedParameter))
+        .map(|(i, _)| i + 1)
+        .collect();
+    (outputs, initial)
+}
+
+/// 128-bit FNV-1a fingerprint of `text` as a guid `{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}`.
+pub fn fingerprint(text: &str) -> String {
+    const PRIME: u128 = 0x0000000001000000000000000000013B;
+    let mut h: u128 = 0x6c62272e07bb014262b821756295c58d;
+    for b in text.bytes() {
+        h ^= b as u128;
+        h = h.wrapping_mul(PRIME);
+    }
+    let x = format!("{h:032x}");
+    format!(
+        "{{{}-{}-{}-{}-{}}}",
+        &x[0..8],
+        &x[8..12],
+        &x[12..16],
+        &x[16..20],
+        &x[20..32]
+    )
+}
+
+const GUID_PLACEHOLDER: &str = "@GUID@";
+
+/// The FMI 2.0 interface's guid (hash of the model description without its guid).
+pub fn guid() -> String {
+    fingerprint(&fmi2_template())
+}
+
+/// The FMI 2.0 `modelDescription.xml`.
+pub fn fmi2_model_description() -> String {
+    let t = fmi2_template();
+    t.replace(GUID_PLACEHOLDER, &fingerprint(&t))
+}
+
+/// `<UnitDefinitions>` (the same in FMI 2.0 and 3.0).
+fn unit_definitions() -> String {
+    let mut x = String::from("  <UnitDefinitions>\n");
+    for u in units() {
+        let (kg, m, s) = base_unit(u).unwrap_or_else(|| panic!("unit `{u}` has no SI base-unit exponents"));
+        let mut attrs = String::new();
+        for (name, e) in [("kg", kg), ("m", m), ("s", s)] {
+            if e != 0 {
+                let _ = write!(attrs, " {name}=\"{e}\"");
+            }
+        }
+        let _ = writeln!(
+            x,
+            "    <Unit name=\"{}\">\n      <BaseUnit{attrs}/>\n    </Unit>",
+            esc(u)
+        );
+    }
+    x.push_str("  </UnitDefinitions>\n");
+    x
+}
+
+/// `<LogCategories>` and `<DefaultExperiment>` (the same in FMI 2.0 and 3.0).
+fn log_categories_and_experiment() -> String {
+    let (start, stop, step) = DEFAULT_EXPERIMENT;
+    let mut x = String::from("  <LogCategories>\n");
+    for (name, d) in LOG_CATEGORIES {
+        let _ = writeln!(x, "    <Category name=\"{name}\" description=\"{}\"/>", esc(d));
+    }
+    x.push_str("  </LogCategories>\n");
+    let _ = writeln!(
+        x,
+        "  <DefaultExperiment startTime=\"{start}\" stopTime=\"{stop}\" stepSize=\"{step}\"/>"
+    );
+    x
+}
+
+fn fmi2_template() -> String {
+    let mut x = String::new();
+    x.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    let _ = writeln!(
+        x,
+        "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"{MODEL_NAME}\" guid=\"{GUID_PLACEHOLDER}\"\n  \
+         description=\"{}\"\n  generationTool=\"isolator-fmu {}\" variableNamingConvention=\"flat\" numberOfEventIndicators=\"0\">",
+        esc("Friction shock isolator (Ismail & Ferguson): single-DOF benchmark or two-DOF design with \
+             Coulomb stick-slip friction, versed-sine base pulse or external base acceleration, exact stepper"),
+        env!("CARGO_PKG_VERSION")
+    );
+    let _ = writeln!(
+        x,
+        "  <CoSimulation modelIdentifier=\"{MODEL_IDENTIFIER}\" needsExecutionTool=\"false\" \
+         canHandleVariableCommunicationStepSize=\"true\" canInterpolateInputs=\"true\" maxOutputDerivativeOrder=\"0\"\n    \
+         canRunAsynchronuously=\"false\" canBeInstantiatedOnlyOncePerProcess=\"false\" canNotUseMemoryManagementFunctions=\"true\"\n    \
+         canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"false\"/>"
+    );
+    x.push_str(&unit_definitions());
+    x.push_str(&log_categories_and_experiment());
+    x.push_str("  <ModelVariables>\n");
+    for (i, v) in fmi2_variables().enumerate() {
+        let _ = write!(
+            x,
+            "    <!-- {} --><ScalarVariable name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"",
+            i + 1,
+            v.name,
+            v.vr,
+            esc(v.description),
+            causality(v),
+            variability(v)
+        );
+        if let Some(init) = initial(v) {
+            let _ = write!(x, " initial=\"{init}\"");
+        }
+        x.push_str(">\n      ");
+        let start = v.start.map(|s| format!(" start=\"{s}\"")).unwrap_or_default();
+        match v.ty {
+            Type::Real => {
+                let unit = if v.unit.is_empty() {
+                    String::new()
+                } else {
+                    format!(" unit=\"{}\"", esc(v.unit))
+                };
+                let _ = writeln!(x, "<Real{unit}{start}/>");
+            }
+            Type::Integer(items) => {
+                // Integer rather than Enumeration: libcosim and ecos ignore FMI 2.0 enumerations.
+                let min = items.iter().map(|i| i.0).min().unwrap_or(0);
+                let max = items.iter().map(|i| i.0).max().unwrap_or(0);
+                let _ = writeln!(x, "<Integer min=\"{min}\" max=\"{max}\"{start}/>");
+            }
+            Type::Boolean => {
+                let start = v.start.map(|s| format!(" start=\"{}\"", s != 0.0)).unwrap_or_default();
+                let _ = writeln!(x, "<Boolean{start}/>");
+            }
+        }
+        x.push_str("    </ScalarVariable>\n");
+    }
+    x.push_str("  </ModelVariables>\n  <ModelStructure>\n    <Outputs>\n");
+    let (outputs, initial) = model_structure();
+    for i in outputs {
+        let _ = writeln!(x, "      <Unknown index=\"{i}\"/>");
+    }
+    x.push_str("    </Outputs>\n    <InitialUnknowns>\n");
+    for i in initial {
+        let _ = writeln!(x, "      <Unknown index=\"{i}\"/>");
+    }
+    x.push_str("    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>\n");
+    x
+}
+
+/// The FMI 3.0 interface's instantiationToken (hash of the model description without it).
+pub fn instantiation_token() -> String {
+    fingerprint(&fmi3_template())
+}
+
+/// The FMI 3.0 `modelDescription.xml`: the same variable table (plus `early_return_at_events`
+/// and the independent `time`), Float64 / Int32 / Boolean types, ModelStructure by value reference.
+pub fn fmi3_model_description() -> String {
+    let t = fmi3_template();
+    t.replace(GUID_PLACEHOLDER, &fingerprint(&t))
+}
+
+/// Whether fmi3DoStep may return early (it does with earlyReturnAllowed and the parameter
+/// `early_return_at_events`); the FMU has no event mode.
+pub const FMI3_HAS_EVENT_MODE: bool = false;
+
+fn fmi3_template() -> String {
+    let mut x = String::new();
+    x.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    let _ = writeln!(
+        x,
+        "<fmiModelDescription fmiVersion=\"3.0\" modelName=\"{MODEL_NAME}\" instantiationToken=\"{GUID_PLACEHOLDER}\"\n  \
+         description=\"{}\"\n  generationTool=\"isolator-fmu {}\" variableNamingConvention=\"flat\">",
+        esc("Friction shock isolator (Ismail & Ferguson): single-DOF benchmark or two-DOF design with \
+             Coulomb stick-slip friction, versed-sine base pulse or external base acceleration, exact stepper; \
+             optional early return at stick-slip transitions"),
+        env!("CARGO_PKG_VERSION")
+    );
+    let _ = writeln!(
+        x,
+        "  <CoSimulation modelIdentifier=\"{MODEL_IDENTIFIER}\" needsExecutionTool=\"false\" \
+         canBeInstantiatedOnlyOncePerProcess=\"false\"\n    \
+         canGetAndSetFMUState=\"true\" canSerializeFMUState=\"true\" providesDirectionalDerivatives=\"false\" \
+         providesAdjointDerivatives=\"false\"\n    \
+         canHandleVariableCommunicationStepSize=\"true\" maxOutputDerivativeOrder=\"0\" providesIntermediateUpdate=\"false\"\n    \
+         mightReturnEarlyFromDoStep=\"true\" canReturnEarlyAfterIntermediateUpdate=\"false\" hasEventMode=\"{FMI3_HAS_EVENT_MODE}\" \
+         providesEvaluateDiscreteStates=\"false\"/>"
+    );
+    x.push_str(&unit_definitions());
+    // Units through one Float64Type per unit (declaredType): the standard's other way, and
+    // the one fmi-rs 0.8 reads (its Float64 variables have no `unit` attribute).
+    x.push_str("  <TypeDefinitions>\n");
+    for u in units() {
+        let _ = writeln!(x, "    <Float64Type name=\"{}\" unit=\"{}\"/>", esc(u), esc(u));
+    }
+    x.push_str("  </TypeDefinitions>\n");
+    x.push_str(&log_categories_and_experiment());
+    x.push_str("  <ModelVariables>\n");
+    for v in VARIABLES.iter() {
+        let (element, attrs) = match v.ty {
+            Type::Real => {
+                let unit = if v.unit.is_empty() {
+                    String::new()
+                } else {
+                    format!(" declaredType=\"{}\"", esc(v.unit))
+                };
+                let start = v.start.map(|s| format!(" start=\"{s}\"")).unwrap_or_default();
+                ("Float64", format!("{unit}{start}"))
+            }
+            Type::Integer(items) => {
+                // Int32 rather than Enumeration, as in the FMI 2.0 interface.
+                let min = items.iter().map(|i| i.0).min().unwrap_or(0);
+                let max = items.iter().map(|i| i.0).max().unwrap_or(0);
+                let start = v.start.map(|s| format!(" start=\"{s}\"")).unwrap_or_default();
+                ("Int32", format!(" min=\"{min}\" max=\"{max}\"{start}"))
+            }
+            Type::Boolean => {
+                let start = v.start.map(|s| format!(" start=\"{}\"", s != 0.0)).unwrap_or_default();
+                ("Boolean", start)
+            }
+        };
+        let _ = write!(
+            x,
+            "    <{element} name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"",
+            v.name,
+            v.vr,
+            esc(v.description),
+            causality(v),
+            variability(v)
+        );
+        if let Some(init) = initial(v) {
+            let _ = write!(x, " initial=\"{init}\"");
+        }
+        let _ = writeln!(x, "{attrs}/>");
+    }
+    x.push_str("  </ModelVariables>\n  <ModelStructure>\n");
+    for v in VARIABLES.iter().filter(|v| v.causality == Causality::Output) {
+        let _ = writeln!(x, "    <Output valueReference=\"{}\"/>", v.vr);
+    }
+    for v in VARIABLES
+        .iter()
+        .filter(|v| matches!(v.causality, Causality::Output | Causality::CalculatedParameter))
+    {
+        let _ = writeln!(x, "    <InitialUnknown valueReference=\"{}\"/>", v.vr);
+    }
+    x.push_str("  </ModelStructure>\n</fmiModelDescription>\n");
+    x
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn guid_is_embedded_and_stable() {
+        let xml = fmi2_model_description();
+        assert!(xml.contains(&format!("guid=\"{}\"", guid())));
+        assert_eq!(guid(), guid());
+        assert_ne!(fingerprint("a"), fingerprint("b"));
+        let xml3 = fmi3_model_description();
+        assert!(xml3.contains(&format!("instantiationToken=\"{}\"", instantiation_token())));
+        assert_ne!(guid(), instantiation_token());
+        assert!(!xml.contains("early_return_at_events") && xml3.contains("early_return_at_events"));
+    }
+
+    #[test]
+    fn every_unit_has_base_units() {
+        for u in units() {
+            assert!(base_unit(u).is_some(), "{u}");
+        }
+    }
+}

@@ -1,0 +1,492 @@
+//! Drives the exported C functions of the FMU's shared library directly (loaded with the
+//! `fmi-sys` bindgen binding): every misuse answered with fmi2Error and a log line, FMU state
+//! round trips (bit-identical), serialize/deserialize, garbage bytes, a NULL resource location,
+//! 100 instances, 8 threads. Needs `cargo xtask fmu` (or ISOLATOR_FMU).
+
+mod fmu_common;
+
+use fmi_sys::fmi2::*;
+use friction_isolator::model_description::guid;
+use friction_isolator::variables::by_name;
+use isolator_core::Params;
+use std::ffi::CString;
+use std::sync::{Mutex, OnceLock};
+
+/// Log lines by instance name (the importer side's logger; fmi-sys's C shim formats them).
+struct Capture(Mutex<Vec<(String, String)>>);
+
+impl log::Log for Capture {
+    fn enabled(&self, _: &log::Metadata) -> bool {
+        true
+    }
+    fn log(&self, r: &log::Record) {
+        self.0
+            .lock()
+            .unwrap()
+            .push((r.target().to_string(), r.args().to_string()));
+    }
+    fn flush(&self) {}
+}
+
+static CAPTURE: Capture = Capture(Mutex::new(Vec::new()));
+
+fn fmi() -> &'static Fmi2Binding {
+    static LIB: OnceLock<(tempfile::TempDir, Fmi2Binding)> = OnceLock::new();
+    &LIB.get_or_init(|| {
+        let _ = log::set_logger(&CAPTURE);
+        log::set_max_level(log::LevelFilter::Trace);
+        let dir = tempfile::tempdir().unwrap();
+        let so = fmu_common::extract_so(dir.path());
+        // SAFETY: our FMU's library.
+        let lib = unsafe { Fmi2Binding::new(&so) }.expect("cannot load friction_isolator.so");
+        (dir, lib)
+    })
+    .1
+}
+
+fn callbacks() -> fmi2CallbackFunctions {
+    fmi2CallbackFunctions {
+        logger: Some(fmi_sys::fmi2::logger::callback_logger_handler),
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: std::ptr::null_mut(),
+    }
+}
+
+/// Log lines of instance `name` since the last call.
+fn take_log(name: &str) -> Vec<String> {
+    let mut all = CAPTURE.0.lock().unwrap();
+    let (mine, rest): (Vec<_>, Vec<_>) = all.drain(..).partition(|(n, _)| n == name);
+    *all = rest;
+    mine.into_iter().map(|(_, m)| m).collect()
+}
+
+fn vr(name: &str) -> u32 {
+    by_name(name).unwrap().vr
+}
+
+const OK: fmi2Status = fmi2Status_fmi2OK;
+const ERR: fmi2Status = fmi2Status_fmi2Error;
+
+struct Inst {
+    c: fmi2Component,
+    name: String,
+    _cb: Box<fmi2CallbackFunctions>,
+}
+
+impl Inst {
+    fn new(name: &str, resources: Option<&str>) -> Inst {
+        let cb = Box::new(callbacks());
+        let n = CString::new(name).unwrap();
+        let g = CString::new(guid()).unwrap();
+        let r = resources.map(|r| CString::new(r).unwrap());
+        let c = unsafe {
+            fmi().fmi2Instantiate(
+                n.as_ptr(),
+                fmi2Type_fmi2CoSimulation,
+                g.as_ptr(),
+                r.as_ref().map_or(std::ptr::null(), |r| r.as_ptr()),
+                &*cb,
+                0,
+                0,
+            )
+        };
+        assert!(!c.is_null(), "instantiate {name}");
+        Inst {
+            c,
+            name: name.into(),
+            _cb: cb,
+        }
+    }
+    fn set(&self, name: &str, v: f64) -> fmi2Status {
+        unsafe { fmi().fmi2SetReal(self.c, &vr(name), 1, &v) }
+    }
+    fn get(&self, name: &str) -> f64 {
+        let mut v = f64::NAN;
+        assert_eq!(
+            unsafe { fmi().fmi2GetReal(self.c, &vr(name), 1, &mut v) },
+            OK,
+            "get {name}"
+        );
+        v
+    }
+    fn init(&self) {
+        unsafe {
+            assert_eq!(fmi().fmi2SetupExperiment(self.c, 0, 0.0, 0.0, 0, 0.0), OK);
+            assert_eq!(fmi().fmi2EnterInitializationMode(self.c), OK);
+            assert_eq!(fmi().fmi2ExitInitializationMode(self.c), OK);
+        }
+    }
+    fn step(&self, t: f64, h: f64) -> fmi2Status {
+        unsafe { fmi().fmi2DoStep(self.c, t, h, 1) }
+    }
+    fn outputs(&self) -> Vec<f64> {
+        let vrs: Vec<u32> = isolator_core::OUTPUTS.iter().map(|o| vr(o.name)).collect();
+        let mut v = vec![0.0; vrs.len()];
+        assert_eq!(
+            unsafe { fmi().fmi2GetReal(self.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()) },
+            OK
+        );
+        v
+    }
+    /// Asserts `status` is fmi2Error and the log has a line containing `needle`.
+    fn expect_error(&self, status: fmi2Status, needle: &str) {
+        assert_eq!(status, ERR, "expected fmi2Error for `{needle}`");
+        let log = take_log(&self.name);
+        assert!(
+            log.iter().any(|l| l.contains(needle)),
+            "no log line containing `{needle}` in {log:?}"
+        );
+    }
+}
+
+impl Drop for Inst {
+    fn drop(&mut self) {
+        unsafe { fmi().fmi2FreeInstance(self.c) };
+    }
+}
+
+#[test]
+fn instantiate_checks_type_guid_callbacks_and_accepts_null_resources() {
+    let f = fmi();
+    let cb = callbacks();
+    let n = CString::new("inst_checks").unwrap();
+    let g = CString::new(guid()).unwrap();
+    let bad = CString::new("{00000000-0000-0000-0000-000000000000}").unwrap();
+    unsafe {
+        let me = f.fmi2Instantiate(
+            n.as_ptr(),
+            fmi2Type_fmi2ModelExchange,
+            g.as_ptr(),
+            std::ptr::null(),
+            &cb,
+            0,
+            0,
+        );
+        assert!(me.is_null());
+        assert!(take_log("inst_checks").iter().any(|l| l.contains("fmuType")));
+        let wrong = f.fmi2Instantiate(
+            n.as_ptr(),
+            fmi2Type_fmi2CoSimulation,
+            bad.as_ptr(),
+            std::ptr::null(),
+            &cb,
+            0,
+            0,
+        );
+        assert!(wrong.is_null());
+        assert!(take_log("inst_checks").iter().any(|l| l.contains("does not match")));
+        let nog = f.fmi2Instantiate(
+            n.as_ptr(),
+            fmi2Type_fmi2CoSimulation,
+            std::ptr::null(),
+            std::ptr::null(),
+            &cb,
+            0,
+            0,
+        );
+        assert!(nog.is_null());
+        let nocb = f.fmi2Instantiate(
+            n.as_ptr(),
+            fmi2Type_fmi2CoSimulation,
+            g.as_ptr(),
+            std::ptr::null(),
+            std::ptr::null(),
+            0,
+            0,
+        );
+        assert!(nocb.is_null());
+        let noname = f.fmi2Instantiate(
+            std::ptr::null(),
+            fmi2Type_fmi2CoSimulation,
+            g.as_ptr(),
+            std::ptr::null(),
+            &cb,
+            0,
+            0,
+        );
+        assert!(noname.is_null());
+    }
+    // NULL and a missing directory both work.
+    for r in [None, Some("file:///does/not/exist")] {
+        let i = Inst::new("inst_res", r);
+        i.init();
+        assert_eq!(i.step(0.0, 0.01), OK);
+    }
+    // NULL instance pointers never crash.
+    unsafe {
+        assert_eq!(f.fmi2DoStep(std::ptr::null_mut(), 0.0, 0.1, 1), ERR);
+        assert_eq!(
+            f.fmi2GetReal(std::ptr::null_mut(), std::ptr::null(), 1, std::ptr::null_mut()),
+            ERR
+        );
+        f.fmi2FreeInstance(std::ptr::null_mut());
+        let ver = std::ffi::CStr::from_ptr(f.fmi2GetVersion());
+        assert_eq!(ver.to_str().unwrap(), "2.0");
+        assert_eq!(
+            std::ffi::CStr::from_ptr(f.fmi2GetTypesPlatform()).to_str().unwrap(),
+            "default"
+        );
+    }
+}
+
+#[test]
+fn every_misuse_is_an_error_with_a_log_line() {
+    let f = fmi();
+    let i = Inst::new("misuse", None);
+    unsafe {
+        // Wrong state.
+        i.expect_error(i.step(0.0, 0.1), "illegal call sequence");
+        i.expect_error(f.fmi2ExitInitializationMode(i.c), "illegal call sequence");
+        i.expect_error(f.fmi2Terminate(i.c), "illegal call sequence");
+        let mut x = 0.0;
+        i.expect_error(f.fmi2GetReal(i.c, &vr("x1"), 1, &mut x), "illegal call sequence");
+        // Bad values before initialization.
+        i.expect_error(i.set("m1", 0.0), "m1");
+        i.expect_error(i.set("m1", f64::NAN), "finite");
+        i.expect_error(i.set("static_friction_ratio", 0.5), "static_friction_ratio");
+        i.expect_error(i.set("x1", 1.0), "output");
+        i.expect_error(i.set("first_natural_period", 1.0), "calculated parameter");
+        i.expect_error(f.fmi2SetReal(i.c, &999, 1, &1.0), "unknown value reference 999");
+        i.expect_error(f.fmi2SetReal(i.c, std::ptr::null(), 1, &1.0), "NULL");
+        i.expect_error(f.fmi2SetReal(i.c, &vr("m1"), 1, std::ptr::null()), "NULL");
+        i.expect_error(f.fmi2SetInteger(i.c, &vr("m1"), 1, &1), "Real");
+        i.expect_error(f.fmi2SetInteger(i.c, &vr("configuration"), 1, &3), "configuration");
+        i.expect_error(f.fmi2SetReal(i.c, &vr("configuration"), 1, &1.0), "Integer");
+        i.expect_error(f.fmi2SetBoolean(i.c, &vr("m1"), 1, &1), "Boolean");
+        let bad_cat = CString::new("logNothing").unwrap();
+        i.expect_error(f.fmi2SetDebugLogging(i.c, 1, 1, &bad_cat.as_ptr()), "logNothing");
+        // All or nothing: a bad value in a batch changes nothing.
+        let vrs = [vr("k2"), vr("m1")];
+        i.expect_error(f.fmi2SetReal(i.c, vrs.as_ptr(), 2, [4.0, -1.0].as_ptr()), "m1");
+        assert_eq!(f.fmi2SetupExperiment(i.c, 0, 0.0, 0.0, 1, 1.0), OK);
+        assert_eq!(f.fmi2EnterInitializationMode(i.c), OK);
+        assert_eq!(i.get("k2"), 2.5);
+        // A combination only checked when initialization ends.
+        assert_eq!(i.set("k1", 0.0), OK);
+        assert_eq!(i.set("k2", 0.0), OK);
+        i.expect_error(f.fmi2ExitInitializationMode(i.c), "pulse_duration");
+        assert_eq!(i.set("k1", 1.0), OK);
+        assert_eq!(i.set("k2", 2.5), OK);
+        assert_eq!(f.fmi2ExitInitializationMode(i.c), OK);
+        // After initialization: fixed parameters refused, F tunable.
+        i.expect_error(i.set("m1", 2.0), "fixed");
+        assert_eq!(i.set("F", 2.0), OK);
+        i.expect_error(i.set("F", -1.0), "F");
+        // Steps: non-positive, NaN, wrong communication point, past the stop time.
+        i.expect_error(i.step(0.0, 0.0), "communicationStepSize");
+        i.expect_error(i.step(0.0, -0.1), "communicationStepSize");
+        i.expect_error(i.step(0.0, f64::NAN), "communicationStepSize");
+        i.expect_error(i.step(0.5, 0.1), "currentCommunicationPoint = 0.5");
+        i.expect_error(i.step(0.0, 1.5), "past the stop time 1");
+        assert_eq!(i.step(0.0, 0.5), OK);
+        assert_eq!(
+            i.step(0.5 + 1e-13, 0.5 - 1e-13),
+            OK,
+            "rounding of the time is tolerated"
+        );
+        i.expect_error(i.step(1.0, 0.01), "past the stop time");
+        // Not applicable functions.
+        i.expect_error(f.fmi2GetDerivatives(i.c, &mut x, 1), "co-simulation only");
+        i.expect_error(f.fmi2CancelStep(i.c), "not supported");
+        i.expect_error(
+            f.fmi2GetDirectionalDerivative(i.c, std::ptr::null(), 0, std::ptr::null(), 0, std::ptr::null(), &mut x),
+            "not supported",
+        );
+        let mut t = 0.0;
+        assert_eq!(
+            f.fmi2GetRealStatus(i.c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut t),
+            OK
+        );
+        assert!((t - 1.0).abs() < 1e-12);
+        assert_eq!(f.fmi2Terminate(i.c), OK);
+        i.expect_error(i.step(1.0, 0.01), "illegal call sequence");
+        // Reset: back to instantiated with defaults.
+        assert_eq!(f.fmi2Reset(i.c), OK);
+        i.expect_error(i.step(0.0, 0.01), "illegal call sequence");
+        i.init();
+        assert_eq!(i.get("F"), Params::default().F);
+        assert_eq!(i.get("x1"), 0.0);
+    }
+}
+
+#[test]
+fn fmu_state_round_trips_are_bit_identical() {
+    let f = fmi();
+    let i = Inst::new("states", None);
+    i.init();
+    let h = 0.013;
+    let mut t = 0.0;
+    for _ in 0..200 {
+        assert_eq!(i.step(t, h), OK);
+        t += h;
+    }
+    let mut s: fmi2FMUstate = std::ptr::null_mut();
+    unsafe {
+        assert_eq!(f.fmi2GetFMUstate(i.c, &mut s), OK);
+        let run = |t0: f64| {
+            let mut t = t0;
+            let mut rows = vec![];
+            for _ in 0..300 {
+                assert_eq!(i.step(t, h), OK);
+                t += h;
+                rows.push(i.outputs());
+            }
+            rows
+        };
+        let a = run(t);
+        assert_eq!(f.fmi2SetFMUstate(i.c, s), OK);
+        let b = run(t);
+        assert_eq!(a, b, "restore + step is bit-identical");
+        // Serialize, deserialize into a new state and into another instance.
+        let mut size = 0;
+        assert_eq!(f.fmi2SerializedFMUstateSize(i.c, s, &mut size), OK);
+        let mut bytes = vec![0 as fmi2Byte; size];
+        assert_eq!(f.fmi2SerializeFMUstate(i.c, s, bytes.as_mut_ptr(), size), OK);
+        i.expect_error(f.fmi2SerializeFMUstate(i.c, s, bytes.as_mut_ptr(), size - 1), "needs");
+        let j = Inst::new("states2", None);
+        j.init();
+        let mut s2: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(f.fmi2DeSerializeFMUstate(j.c, bytes.as_ptr(), size, &mut s2), OK);
+        assert_eq!(f.fmi2SetFMUstate(j.c, s2), OK);
+        let mut tj = t;
+        let mut c = vec![];
+        for _ in 0..300 {
+            assert_eq!(j.step(tj, h), OK);
+            tj += h;
+            c.push(j.outputs());
+        }
+        assert_eq!(a, c, "deserialized in another instance: bit-identical");
+        // Garbage, truncated, corrupted and foreign bytes are rejected.
+        let mut junk: fmi2FMUstate = std::ptr::null_mut();
+        for (what, b) in [
+            ("truncated", bytes[..size / 2].to_vec()),
+            ("empty", vec![]),
+            ("garbage", (0..size).map(|k| (k * 7 % 251) as fmi2Byte).collect()),
+            ("one bit flipped", {
+                let mut x = bytes.clone();
+                x[size / 2] ^= 4;
+                x
+            }),
+            ("longer", {
+                let mut x = bytes.clone();
+                x.push(0);
+                x
+            }),
+        ] {
+            let st = f.fmi2DeSerializeFMUstate(j.c, b.as_ptr(), b.len(), &mut junk);
+            j.expect_error(st, "serialized FMU state rejected");
+            assert!(junk.is_null(), "{what}");
+        }
+        // A state of one instance is not accepted by another; a freed one not at all.
+        j.expect_error(f.fmi2SetFMUstate(j.c, s), "not made by this instance");
+        assert_eq!(f.fmi2FreeFMUstate(i.c, &mut s), OK);
+        assert!(s.is_null());
+        assert_eq!(f.fmi2FreeFMUstate(j.c, &mut s2), OK);
+        j.expect_error(f.fmi2SetFMUstate(j.c, s2), "NULL");
+        j.expect_error(f.fmi2GetFMUstate(j.c, std::ptr::null_mut()), "NULL");
+    }
+}
+
+#[test]
+fn dostep_is_exact_for_any_step() {
+    // One instance steps 0.01, another irregular steps; they agree at the common points.
+    let a = Inst::new("exact_a", None);
+    let b = Inst::new("exact_b", None);
+    a.init();
+    b.init();
+    let mut ta = 0.0;
+    let mut tb = 0.0;
+    let pattern: [f64; 3] = [0.003, 0.0041, 0.0029];
+    for k in 1..=600 {
+        let target = k as f64 * 0.01;
+        assert_eq!(a.step(ta, target - ta), OK);
+        ta = target;
+        let mut p = 0;
+        while target - tb > 1e-12 {
+            let h = pattern[p % 3].min(target - tb);
+            assert_eq!(b.step(tb, h), OK);
+            tb += h;
+            p += 1;
+        }
+        let (oa, ob) = (a.outputs(), b.outputs());
+        for (x, y) in oa.iter().zip(&ob) {
+            assert!((x - y).abs() <= 1e-9 * x.abs().max(1.0), "t = {target}: {x} vs {y}");
+        }
+    }
+}
+
+#[test]
+fn hundred_instances_and_eight_threads() {
+    let many: Vec<Inst> = (0..100).map(|k| Inst::new(&format!("many{k}"), None)).collect();
+    for (k, i) in many.iter().enumerate() {
+        unsafe { assert_eq!(fmi().fmi2EnterInitializationMode(i.c), OK) };
+        assert_eq!(i.set("F", 0.03 * k as f64), OK);
+        unsafe { assert_eq!(fmi().fmi2ExitInitializationMode(i.c), OK) };
+    }
+    for s in 0..100 {
+        for i in &many {
+            assert_eq!(i.step(s as f64 * 0.05, 0.05), OK);
+        }
+    }
+    let peaks: Vec<f64> = many.iter().map(|i| i.get("peak_x1")).collect();
+    drop(many);
+    let threads: Vec<_> = (0..8)
+        .map(|k| {
+            std::thread::spawn(move || {
+                let i = Inst::new(&format!("thread{k}"), None);
+                unsafe { assert_eq!(fmi().fmi2EnterInitializationMode(i.c), OK) };
+                assert_eq!(i.set("F", 0.03 * (k * 10) as f64), OK);
+                unsafe { assert_eq!(fmi().fmi2ExitInitializationMode(i.c), OK) };
+                for s in 0..100 {
+                    assert_eq!(i.step(s as f64 * 0.05, 0.05), OK);
+                }
+                i.get("peak_x1")
+            })
+        })
+        .collect();
+    for (k, t) in threads.into_iter().enumerate() {
+        assert_eq!(
+            t.join().unwrap(),
+            peaks[k * 10],
+            "thread {k} equals instance {}",
+            k * 10
+        );
+    }
+}
+
+#[test]
+fn debug_logging_is_per_category() {
+    let i = Inst::new("events_log", None);
+    let cat = CString::new("logEvents").unwrap();
+    unsafe { assert_eq!(fmi().fmi2SetDebugLogging(i.c, 1, 1, &cat.as_ptr()), OK) };
+    i.init();
+    for k in 0..700 {
+        assert_eq!(i.step(k as f64 * 0.01, 0.01), OK);
+    }
+    let log = take_log("events_log");
+    let events = log.iter().filter(|l| l.contains("stick-slip transition")).count();
+    assert!(events > 0, "no logEvents line in {log:?}");
+    assert!(
+        log.iter().all(|l| l.contains("stick-slip")),
+        "only logEvents is on: {log:?}"
+    );
+    let n = i.get("events") as usize;
+    assert!(events <= n, "{events} log lines for {n} events");
+}
+
+#[test]
+fn packaged_model_description_is_the_generated_one() {
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(fmu_common::fmu()).unwrap()).unwrap();
+    let mut xml = String::new();
+    std::io::Read::read_to_string(&mut zip.by_name("modelDescription.xml").unwrap(), &mut xml).unwrap();
+    assert_eq!(xml, friction_isolator::model_description::fmi2_model_description());
+    assert!(xml.contains(&format!("guid=\"{}\"", guid())));
+    for name in [
+        "documentation/index.html",
+        "extra/org.fmi-standard.fmi-ls-ref/FrictionIsolator_ref.csv",
+    ] {
+        assert!(zip.by_name(name).is_ok(), "{name} missing from the FMU");
+    }
+}

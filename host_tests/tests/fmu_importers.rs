@@ -1,0 +1,575 @@
+//! The built FMUs in the importers users have: fmpy (validate_fmu, simulate_fmu of the default
+//! experiment, of every reference case, and through the input `a_in`), libcosim and ecos
+//! (agree with fmpy), and fmi-rs (parses the model description, steps it) — each compared
+//! with the native core on the same communication grid. The FMI 3.0 FMU likewise in fmpy (also
+//! with early return at stick-slip transitions), ecos and fmi-rs, and against the FMI 2.0 FMU.
+//! Needs `cargo xtask fmu` and the venv (`cargo xtask test` provides both).
+
+mod fmu_common;
+
+use fmu_common::*;
+use isolator_core::{Excitation, Params};
+use std::process::Command;
+
+/// Agreement with the native core the issue asks for (relative to each column's peak).
+const TOL: f64 = 1e-12;
+
+struct Job {
+    id: String,
+    params: Params,
+    /// Only the values that differ from the defaults are passed as start values.
+    sets: Vec<(&'static str, f64)>,
+    stop: f64,
+    h: f64,
+    /// a_in samples at the communication points, and whether fmpy passes their slopes.
+    input: Option<(Vec<f64>, bool)>,
+    /// FMI 3.0: ask for early return at stick-slip transitions.
+    early: bool,
+}
+
+fn job_json(j: &Job) -> String {
+    let sets: Vec<String> = j.sets.iter().map(|(k, v)| format!("\"{k}\": {v:?}")).collect();
+    let input = match &j.input {
+        None => "null".to_string(),
+        Some((a, _)) => {
+            let t = grid(j.stop, j.h);
+            let ts: Vec<String> = t.iter().map(|x| format!("{x:?}")).collect();
+            let xs: Vec<String> = a.iter().map(|x| format!("{x:?}")).collect();
+            format!("{{\"time\": [{}], \"a_in\": [{}]}}", ts.join(","), xs.join(","))
+        }
+    };
+    format!(
+        "{{\"id\": \"{}\", \"start_values\": {{{}}}, \"stop_time\": {:?}, \"output_interval\": {:?}, \"input\": {input}, \"derivatives\": {}, \"early_return\": {}}}",
+        j.id,
+        sets.join(", "),
+        j.stop,
+        j.h,
+        j.input.as_ref().is_some_and(|i| i.1),
+        j.early
+    )
+}
+
+fn sets_of(p: &Params) -> Vec<(&'static str, f64)> {
+    let d = Params::default();
+    isolator_core::PARAMETERS
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| p.get_index(*i) != d.get_index(*i))
+        .map(|(i, info)| (info.name, p.get_index(i).unwrap()))
+        .collect()
+}
+
+fn run_importer(mode: &str, jobs: &[Job], dir: &std::path::Path) {
+    run_importer_on(mode, &fmu(), jobs, dir)
+}
+
+fn run_importer_on(mode: &str, fmu: &std::path::Path, jobs: &[Job], dir: &std::path::Path) {
+    let list: Vec<String> = jobs.iter().map(job_json).collect();
+    let path = dir.join(format!("jobs_{mode}.json"));
+    std::fs::write(&path, format!("[{}]", list.join(",\n"))).unwrap();
+    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("python/fmu_importers.py");
+    let out = Command::new(python())
+        .arg(&script)
+        .arg(mode)
+        .arg(fmu)
+        .arg(&path)
+        .arg(dir)
+        .output()
+        .expect("cannot start the venv's python");
+    assert!(
+        out.status.success(),
+        "{mode} failed ({}):\n{}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    eprintln!("{}", String::from_utf8_lossy(&out.stdout).trim());
+}
+
+/// Versed-sine acceleration pulse sampled at the grid: a(t) = A·cos(2πt/T) for t ≤ T, 0 after.
+fn versed_sine_acceleration(times: &[f64], amp: f64, tp: f64) -> Vec<f64> {
+    let w = 2.0 * std::f64::consts::PI / tp;
+    times
+        .iter()
+        .map(|&t| if t <= tp { amp * (w * t).cos() } else { 0.0 })
+        .collect()
+}
+
+fn jobs() -> Vec<Job> {
+    let mut jobs = vec![Job {
+        id: "default_experiment".into(),
+        params: Params::default(),
+        sets: vec![],
+        stop: 10.0,
+        h: 0.01,
+        input: None,
+        early: false,
+    }];
+    for c in host_tests::cases() {
+        let p = c.params();
+        jobs.push(Job {
+            id: c.id.clone(),
+            sets: sets_of(&p),
+            params: p,
+            stop: c.stop_time,
+            h: c.output_interval,
+            input: None,
+            early: false,
+        });
+    }
+    // The same pulse's acceleration as an input signal, held and ramped.
+    let mut p = Params::default();
+    p.set("excitation", 0.0).unwrap();
+    let tp = Params::default().effective_pulse_duration();
+    let (stop, h) = (1.5 * tp, tp / 400.0);
+    let a = versed_sine_acceleration(
+        &grid(stop, h),
+        0.5 * 10.0 * (2.0 * std::f64::consts::PI / tp).powi(2),
+        tp,
+    );
+    for (id, ramp) in [("a_in_held", false), ("a_in_ramped", true)] {
+        jobs.push(Job {
+            id: id.into(),
+            sets: sets_of(&p),
+            params: p,
+            stop,
+            h,
+            input: Some((a.clone(), ramp)),
+            early: false,
+        });
+    }
+    jobs
+}
+
+fn native_of(j: &Job) -> Vec<Vec<f64>> {
+    let times = grid(j.stop, j.h);
+    match &j.input {
+        None => native(&j.params, &times, |_, _| (0.0, 0.0)),
+        Some((a, ramp)) => {
+            let at = |t: f64| a[times.iter().position(|&x| x == t).unwrap()];
+            let ramp = *ramp;
+            native(&j.params, &times, move |t0, t1| {
+                if ramp {
+                    (at(t0), at(t1))
+                } else {
+                    (at(t0), at(t0))
+                }
+            })
+        }
+    }
+}
+
+#[test]
+fn fmpy_validates_and_matches_native() {
+    let dir = tempfile::tempdir().unwrap();
+    let jobs = jobs();
+    run_importer("fmpy", &jobs, dir.path());
+    let mut worst: f64 = 0.0;
+    for j in &jobs {
+        assert_eq!(j.params.excitation == Excitation::External, j.input.is_some());
+        let got = read_csv(&dir.path().join(format!("fmpy_{}.csv", j.id)));
+        let want = native_of(j);
+        let d = max_rel_diff(&got, &want);
+        eprintln!(
+            "fmpy {:<22} rows {:>5}  max rel diff vs native {d:.2e}",
+            j.id,
+            got.len()
+        );
+        assert!(d <= TOL, "{}: fmpy differs from native by {d:e}", j.id);
+        worst = worst.max(d);
+    }
+    eprintln!(
+        "fmpy: {} runs, max relative difference vs native {worst:.2e}",
+        jobs.len()
+    );
+}
+
+#[test]
+fn libcosim_and_ecos_agree_with_fmpy_and_native() {
+    let dir = tempfile::tempdir().unwrap();
+    // Steps exact in nanoseconds (libcosim's time unit).
+    let mut jobs = vec![];
+    for (id, sets) in [
+        ("tdof_k2.5_F3.1", vec![("k2", 2.5), ("F", 3.1)]),
+        ("sdof_F4", vec![("configuration", 1.0), ("F", 4.0)]),
+        ("tdof_k0.4_F0.6_c", vec![("k2", 0.4), ("F", 0.6), ("c1", 0.05)]),
+    ] {
+        let mut p = Params::default();
+        for (k, v) in &sets {
+            p.set(k, *v).unwrap();
+        }
+        jobs.push(Job {
+            id: id.into(),
+            params: p,
+            sets,
+            stop: 8.0,
+            h: 0.01,
+            input: None,
+            early: false,
+        });
+    }
+    run_importer("fmpy", &jobs, dir.path());
+    run_importer("libcosim", &jobs, dir.path());
+    run_importer("ecos", &jobs, dir.path());
+    for j in &jobs {
+        let fmpy = read_csv(&dir.path().join(format!("fmpy_{}.csv", j.id)));
+        let want = native_of(j);
+        for tool in ["libcosim", "ecos"] {
+            let got = read_csv(&dir.path().join(format!("{tool}_{}.csv", j.id)));
+            // These record after each step: the rows of t = h, 2h, ...
+            assert_eq!(got.len(), fmpy.len() - 1, "{tool} {}: number of steps", j.id);
+            for (g, f) in got.iter().zip(&fmpy[1..]) {
+                assert!((g[0] - f[0]).abs() < 1e-9, "{tool} {}: time {} vs {}", j.id, g[0], f[0]);
+            }
+            let strip = |rows: &[Vec<f64>]| -> Vec<Vec<f64>> {
+                rows.iter()
+                    .map(|r| std::iter::once(0.0).chain(r[1..].iter().copied()).collect())
+                    .collect()
+            };
+            let d_fmpy = max_rel_diff(&strip(&got), &strip(&fmpy[1..]));
+            let d_native = max_rel_diff(&strip(&got), &strip(&want[1..]));
+            eprintln!("{tool:<8} {:<18} vs fmpy {d_fmpy:.2e}, vs native {d_native:.2e}", j.id);
+            assert!(
+                d_fmpy <= TOL && d_native <= TOL,
+                "{tool} {}: {d_fmpy:e} / {d_native:e}",
+                j.id
+            );
+        }
+    }
+}
+
+#[test]
+fn fmi_rs_parses_and_steps_the_fmu() {
+    use fmi::fmi2::import::Fmi2Import;
+    use fmi::fmi2::instance::{CoSimulation, Common};
+    use fmi::traits::FmiImport;
+
+    let import: Fmi2Import = fmi::import::from_path(fmu()).expect("fmi-rs cannot import the FMU");
+    let md = import.model_description();
+    assert_eq!(md.fmi_version, "2.0");
+    assert_eq!(md.guid, friction_isolator::model_description::guid());
+    let names: Vec<String> = md.model_variables.variables.iter().map(|v| v.name.clone()).collect();
+    for v in friction_isolator::model_description::fmi2_variables() {
+        assert!(names.iter().any(|n| n == v.name), "fmi-rs does not see `{}`", v.name);
+    }
+    assert!(!names.iter().any(|n| n == "early_return_at_events"), "FMI 3.0 only");
+    let mut inst = import.instantiate_cs("fmi-rs", false, true).expect("instantiate");
+    let p = Params::default();
+    let h = 0.01;
+    let times = grid(10.0, h);
+    inst.setup_experiment(None, 0.0, Some(10.0)).unwrap();
+    inst.enter_initialization_mode().unwrap();
+    inst.exit_initialization_mode().unwrap();
+    let vrs: Vec<u32> = (17..32).collect();
+    let mut rows = vec![];
+    let mut v = vec![0.0; vrs.len()];
+    inst.get_real(&vrs, &mut v).unwrap();
+    rows.push(std::iter::once(0.0).chain(v.iter().copied()).collect::<Vec<f64>>());
+    for w in times.windows(2) {
+        inst.do_step(w[0], w[1] - w[0], true).unwrap();
+        inst.get_real(&vrs, &mut v).unwrap();
+        rows.push(std::iter::once(w[1]).chain(v.iter().copied()).collect());
+    }
+    let d = max_rel_diff(&rows, &native(&p, &times, |_, _| (0.0, 0.0)));
+    eprintln!("fmi-rs: {} steps, max rel diff vs native {d:.2e}", times.len() - 1);
+    assert!(d <= TOL);
+}
+
+#[test]
+fn cli_fmu_backend_writes_what_native_writes() {
+    use isolator_cli::backend::create;
+    use isolator_cli::scenario::Scenario;
+    std::env::set_var("ISOLATOR_FMU", fmu());
+    let input = std::env::temp_dir().join(format!("fmu_cli_input_{}.csv", std::process::id()));
+    std::fs::write(&input, "time,a_in\n0,0\n1,3\n2,-1\n3,0\n").unwrap();
+    let cases: Vec<(Vec<String>, Option<f64>, Option<f64>, Option<&std::path::Path>)> = vec![
+        (vec!["F=3.1".into()], None, None, None),
+        (vec!["configuration=1".into(), "F=4".into()], None, None, None),
+        (vec!["excitation=0".into()], Some(4.0), Some(0.5), Some(input.as_path())),
+    ];
+    for (sets, stop, h, inp) in cases {
+        let sc = Scenario::new(&sets, stop, h, inp).unwrap();
+        let native = create("native").unwrap().run(&sc).unwrap();
+        let fmu = create("fmu").unwrap().run(&sc).unwrap();
+        assert_eq!(native.rows.len(), fmu.rows.len());
+        let to_vec =
+            |t: &isolator_cli::trajectory::Trajectory| -> Vec<Vec<f64>> { t.rows.iter().map(|r| r.to_vec()).collect() };
+        let d = max_rel_diff(&to_vec(&fmu), &to_vec(&native));
+        eprintln!(
+            "cli --backend fmu {sets:?}: {} rows, max rel diff vs native {d:.2e}",
+            fmu.rows.len()
+        );
+        assert!(d <= TOL, "{sets:?}: {d:e}");
+    }
+    let _ = std::fs::remove_file(&input);
+}
+
+/// Splits an early-return run into the rows at the communication points `times` and the
+/// times of the extra rows (the early returns).
+fn split_early(rows: &[Vec<f64>], times: &[f64]) -> (Vec<Vec<f64>>, Vec<f64>) {
+    let mut grid_rows = vec![];
+    let mut extra = vec![];
+    let mut k = 0;
+    for r in rows {
+        if k < times.len() && (r[0] - times[k]).abs() <= 1e-12 * times[k].abs().max(1.0) {
+            grid_rows.push(r.clone());
+            k += 1;
+        } else {
+            extra.push(r[0]);
+        }
+    }
+    assert_eq!(k, times.len(), "not every communication point recorded");
+    (grid_rows, extra)
+}
+
+/// The base acceleration at the pulse end T_p zeroed: after an early return the step ending
+/// on T_p lands within rounding before it, where the versed-sine's acceleration jumps to 0.
+fn mask_pulse_end(rows: &[Vec<f64>], p: &Params) -> Vec<Vec<f64>> {
+    let tp = p.effective_pulse_duration();
+    let a_base = isolator_core::OUTPUTS.iter().position(|o| o.name == "a_base").unwrap() + 1;
+    rows.iter()
+        .map(|r| {
+            let mut r = r.clone();
+            if (r[0] - tp).abs() <= 1e-9 * tp {
+                r[a_base] = 0.0;
+            }
+            r
+        })
+        .collect()
+}
+
+#[test]
+fn fmpy_validates_and_runs_the_fmi3_fmu_like_fmi2_and_native_with_and_without_early_return() {
+    let dir = tempfile::tempdir().unwrap();
+    // FMI 3.0 has no input derivatives: the held input only.
+    let plain: Vec<Job> = jobs().into_iter().filter(|j| j.id != "a_in_ramped").collect();
+    run_importer("fmpy", &plain, dir.path());
+    let mut all: Vec<Job> = plain;
+    for c in host_tests::cases() {
+        let p = c.params();
+        all.push(Job {
+            id: format!("{}_early", c.id),
+            sets: sets_of(&p),
+            params: p,
+            stop: c.stop_time,
+            h: c.output_interval,
+            input: None,
+            early: true,
+        });
+    }
+    run_importer_on("fmpy3", &fmu3(), &all, dir.path());
+    let (mut worst_native, mut worst_fmi2, mut worst_event) = (0.0f64, 0.0f64, 0.0f64);
+    let mut n_early = 0;
+    for j in &all {
+        let got = read_csv(&dir.path().join(format!("fmpy3_{}.csv", j.id)));
+        if !j.early {
+            let want = native_of(j);
+            let fmi2 = read_csv(&dir.path().join(format!("fmpy_{}.csv", j.id)));
+            let (dn, d2) = (max_rel_diff(&got, &want), max_rel_diff(&got, &fmi2));
+            eprintln!(
+                "fmpy3 {:<22} rows {:>5}  vs native {dn:.2e}, vs FMI 2.0 {d2:.2e}",
+                j.id,
+                got.len()
+            );
+            assert!(
+                dn <= TOL && d2 <= TOL,
+                "{}: FMI 3.0 differs: native {dn:e}, FMI 2.0 {d2:e}",
+                j.id
+            );
+            worst_native = worst_native.max(dn);
+            worst_fmi2 = worst_fmi2.max(d2);
+            continue;
+        }
+        let times = grid(j.stop, j.h);
+        let (rows, early) = split_early(&got, &times);
+        let (native_ev, native_rows) = native_events(&j.params, &times);
+        // An early return within rounding of a communication point is that point's row in fmpy.
+        let on_grid = |t: f64| times.iter().any(|x| (x - t).abs() <= 1e-12 * x.abs().max(1.0));
+        let inside: Vec<f64> = native_ev.iter().filter(|e| e.1 && !on_grid(e.0)).map(|e| e.0).collect();
+        assert_eq!(
+            early.len(),
+            inside.len(),
+            "{}: early returns {early:?} vs native {inside:?}",
+            j.id
+        );
+        for (a, b) in early.iter().zip(&inside) {
+            assert!(
+                (a - b).abs() <= EVENT_TOL,
+                "{}: early return at {a} vs native event {b}",
+                j.id
+            );
+            worst_event = worst_event.max((a - b).abs());
+        }
+        let dn = max_rel_diff(&rows, &native_rows).max(max_rel_diff(
+            &mask_pulse_end(&rows, &j.params),
+            &mask_pulse_end(&native_of(j), &j.params),
+        ));
+        eprintln!(
+            "fmpy3 {:<22} {} early returns, rows vs native {dn:.2e}",
+            j.id,
+            early.len()
+        );
+        assert!(dn <= TOL, "{}: {dn:e}", j.id);
+        worst_native = worst_native.max(dn);
+        n_early += early.len();
+    }
+    eprintln!(
+        "fmpy3: {} runs, max rel diff vs native {worst_native:.2e}, vs FMI 2.0 {worst_fmi2:.2e}; \
+         {n_early} early returns, max |time - native event| {worst_event:.2e} s",
+        all.len()
+    );
+}
+
+/// Agreement of early-return times with the native event times (s).
+const EVENT_TOL: f64 = 1e-9;
+
+#[test]
+fn ecos_runs_the_fmi3_fmu() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut jobs = vec![];
+    for (id, sets) in [
+        ("tdof_k2.5_F3.1", vec![("k2", 2.5), ("F", 3.1)]),
+        ("sdof_F4", vec![("configuration", 1.0), ("F", 4.0)]),
+    ] {
+        let mut p = Params::default();
+        for (k, v) in &sets {
+            p.set(k, *v).unwrap();
+        }
+        jobs.push(Job {
+            id: id.into(),
+            params: p,
+            sets,
+            stop: 8.0,
+            h: 0.01,
+            input: None,
+            early: false,
+        });
+    }
+    run_importer_on("ecos", &fmu3(), &jobs, dir.path());
+    for j in &jobs {
+        let got = read_csv(&dir.path().join(format!("ecos_{}.csv", j.id)));
+        let want = native_of(j);
+        assert_eq!(got.len(), want.len() - 1, "ecos {}: number of steps", j.id);
+        let strip = |rows: &[Vec<f64>]| -> Vec<Vec<f64>> {
+            rows.iter()
+                .map(|r| std::iter::once(0.0).chain(r[1..].iter().copied()).collect())
+                .collect()
+        };
+        let d = max_rel_diff(&strip(&got), &strip(&want[1..]));
+        eprintln!("ecos FMI 3.0 {:<18} vs native {d:.2e}", j.id);
+        assert!(d <= TOL, "ecos FMI 3.0 {}: {d:e}", j.id);
+    }
+}
+
+#[test]
+fn fmi_rs_validates_and_steps_the_fmi3_fmu_with_early_return() {
+    use fmi::fmi3::import::Fmi3Import;
+    use fmi::fmi3::{CoSimulation, Common, Fmi3Model, GetSet};
+    use fmi::traits::FmiImport;
+
+    let import: Fmi3Import = fmi::import::from_path(fmu3()).expect("fmi-rs cannot import the FMI 3.0 FMU");
+    let md = import.model_description();
+    assert_eq!(md.fmi_version, "3.0");
+    assert_eq!(
+        md.instantiation_token,
+        friction_isolator::model_description::instantiation_token()
+    );
+    let names: Vec<&str> = md.model_variables.iter_abstract().map(|v| v.name()).collect();
+    for v in friction_isolator::variables::VARIABLES.iter() {
+        assert!(names.contains(&v.name), "fmi-rs does not see `{}`", v.name);
+    }
+    let p = Params::default();
+    let h = 0.01;
+    let times = grid(10.0, h);
+    let vrs: Vec<u32> = isolator_core::OUTPUTS
+        .iter()
+        .map(|o| friction_isolator::variables::by_name(o.name).unwrap().vr)
+        .collect();
+    let (native_ev, native_rows) = native_events(&p, &times);
+    let inside: Vec<f64> = native_ev.iter().filter(|e| e.1).map(|e| e.0).collect();
+    for early in [false, true] {
+        let mut inst = import
+            .instantiate_cs("fmi-rs", false, true, false, early, &[])
+            .expect("instantiate");
+        inst.set_boolean(&[friction_isolator::variables::VR_EARLY_RETURN], &[true])
+            .unwrap();
+        inst.enter_initialization_mode(None, 0.0, Some(10.0)).unwrap();
+        inst.exit_initialization_mode().unwrap();
+        let mut v = vec![0.0; vrs.len()];
+        inst.get_float64(&vrs, &mut v).unwrap();
+        let mut rows = vec![std::iter::once(0.0).chain(v.iter().copied()).collect::<Vec<f64>>()];
+        let mut returns = vec![];
+        let mut t = 0.0;
+        for &t1 in &times[1..] {
+            loop {
+                let (mut ev, mut term, mut er, mut last) = (false, false, false, 0.0);
+                inst.do_step(t, t1 - t, true, &mut ev, &mut term, &mut er, &mut last)
+                    .unwrap();
+                t = last;
+                if !er {
+                    break;
+                }
+                returns.push(last);
+            }
+            inst.get_float64(&vrs, &mut v).unwrap();
+            rows.push(std::iter::once(t1).chain(v.iter().copied()).collect());
+        }
+        let want = if early {
+            native_rows.clone()
+        } else {
+            native(&p, &times, |_, _| (0.0, 0.0))
+        };
+        let d = max_rel_diff(&rows, &want);
+        eprintln!(
+            "fmi-rs FMI 3.0 (early return allowed: {early}): {} early returns, max rel diff vs native {d:.2e}",
+            returns.len()
+        );
+        assert!(d <= TOL);
+        if early {
+            assert_eq!(returns.len(), inside.len());
+            for (a, b) in returns.iter().zip(&inside) {
+                assert!((a - b).abs() <= EVENT_TOL, "{a} vs {b}");
+            }
+        } else {
+            assert!(returns.is_empty(), "no early return unless the importer allows it");
+        }
+        let _ = inst.terminate();
+    }
+}
+
+#[test]
+fn cli_fmu3_backend_writes_what_native_writes() {
+    use isolator_cli::backend::create;
+    use isolator_cli::scenario::Scenario;
+    std::env::set_var("ISOLATOR_FMU3", fmu3());
+    let input = std::env::temp_dir().join(format!("fmu3_cli_input_{}.csv", std::process::id()));
+    std::fs::write(&input, "time,a_in\n0,0\n1,3\n2,-1\n3,0\n").unwrap();
+    let to_vec =
+        |t: &isolator_cli::trajectory::Trajectory| -> Vec<Vec<f64>> { t.rows.iter().map(|r| r.to_vec()).collect() };
+    for sets in [vec!["F=3.1".to_string()], vec!["configuration=1".into(), "F=4".into()]] {
+        let sc = Scenario::new(&sets, None, None, None).unwrap();
+        let native = create("native").unwrap().run(&sc).unwrap();
+        let fmu3 = create("fmu3").unwrap().run(&sc).unwrap();
+        let fmu2 = create("fmu").unwrap().run(&sc).unwrap();
+        let d = max_rel_diff(&to_vec(&fmu3), &to_vec(&native));
+        let d2 = max_rel_diff(&to_vec(&fmu3), &to_vec(&fmu2));
+        eprintln!(
+            "cli --backend fmu3 {sets:?}: {} rows, vs native {d:.2e}, vs fmu {d2:.2e}",
+            fmu3.rows.len()
+        );
+        assert!(d <= TOL && d2 <= TOL, "{sets:?}: {d:e} / {d2:e}");
+    }
+    // External input: held over each output interval (FMI 3.0 has no input derivatives).
+    let sets = vec!["excitation=0".to_string()];
+    let sc = Scenario::new(&sets, Some(4.0), Some(0.5), Some(input.as_path())).unwrap();
+    let fmu3 = create("fmu3").unwrap().run(&sc).unwrap();
+    let times: Vec<f64> = fmu3.rows.iter().map(|r| r[0]).collect();
+    let held = native(&sc.params, &times, |t0, _| (sc.a_in(t0), sc.a_in(t0)));
+    let d = max_rel_diff(&to_vec(&fmu3), &held);
+    eprintln!(
+        "cli --backend fmu3 {sets:?}: {} rows, vs native with held input {d:.2e}",
+        fmu3.rows.len()
+    );
+    assert!(d <= TOL, "{d:e}");
+    let _ = std::fs::remove_file(&input);
+}
