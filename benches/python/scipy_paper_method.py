@@ -117,6 +117,7 @@ def main():
     ap.add_argument("--sweep-stride", type=int, default=10, help="run every N-th point of the 404-point Table 1 sweep (1 = all)")
     ap.add_argument("--repeat", type=int, default=1, help="time each reference case as the best of N runs")
     ap.add_argument("--json", help="also write the results as JSON to this path")
+    ap.add_argument("--sweep-only", action="store_true", help="skip part 1 and run the sweep with LSODA rtol 1e-6")
     args = ap.parse_args()
 
     print(f"python {sys.version.split()[0]}, numpy {np.__version__}, scipy {__import__('scipy').__version__}")
@@ -124,7 +125,7 @@ def main():
     print(f"{'case':<16} {'method':<32} {'time/sim s':>11} {'max err/U':>11} {'peak err/U':>11} {'nfev':>9}")
     results = {"cases": [], "sweep": None}
     worst = {label: [0.0, 0.0, 0.0] for label, *_ in METHODS}
-    for case, k2, f in CASES:
+    for case, k2, f in [] if args.sweep_only else CASES:
         t, x1r, x2r, peak_r = reference(case)
         model = Model(k2, f)
         assert abs(model.tp - t[-1]) < 1e-9, (model.tp, t[-1])
@@ -137,14 +138,14 @@ def main():
             print(f"{case:<16} {label:<32} {dt:>11.4f} {err:>11.2e} {perr:>11.2e} {nfev:>9}", flush=True)
             results["cases"].append(dict(case=case, method=label, time=dt, max_err=err, peak_err=perr, nfev=nfev))
     print("-- worst error and mean time per simulation over the four cases")
-    for label, (e, p, t) in worst.items():
+    for label, (e, p, t) in [] if args.sweep_only else worst.items():
         print(f"{label:<32} mean {t:.4f} s/sim, max err/U {e:.2e}, peak err/U {p:.2e}")
     results["worst"] = worst
 
     # The fastest method at least as accurate as LSODA at rtol 1e-6 (the stand-in for ode23s).
     ref_err = worst["LSODA rtol 1e-6"][0]
     ok = [(t, label) for label, (e, p, t) in worst.items() if e <= ref_err * (1 + 1e-9)]
-    _, best_label = min(ok)
+    _, best_label = (0.0, "LSODA rtol 1e-6") if args.sweep_only else min(ok)
     _, method, rtol, atol = next(m for m in METHODS if m[0] == best_label)
     print(f"== part 2: the Table 1 sweep with {best_label} (fastest at LSODA-1e-6 accuracy or better)")
     points = [(k2, round(i * 0.1, 10)) for k2 in (0.4, 2.5, 10.0, 250.0) for i in range(101)]

@@ -23,6 +23,8 @@ enum Command {
     Simulate(SimulateArgs),
     /// List the parameters (names, units, defaults) and outputs.
     Params,
+    #[command(flatten)]
+    Explore(isolator_cli::explore::ExploreCommand),
 }
 
 #[derive(clap::Args)]
@@ -137,6 +139,7 @@ fn main() -> ExitCode {
             print!("{}", params_help());
             Ok(())
         }
+        Command::Explore(c) => isolator_cli::explore::run(c).map(|out| print!("{out}")),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,4 +1,5 @@
-//! SVG line plots of trajectories (time histories) and of sweep results.
+//! Line plots of trajectories (time histories) and of sweep results: SVG, or PNG (the SVG
+//! rendered by resvg with the DejaVu fonts) when the path ends in `.png`.
 
 use anyhow::{anyhow, Result};
 use plotters::prelude::*;
@@ -20,8 +21,49 @@ const COLORS: [RGBColor; 6] = [
     RGBColor(255, 127, 14),
 ];
 
-/// Draws `series` into an SVG file with axis labels (units included by the caller).
+/// Size of every plot, pixels.
+pub const PLOT_SIZE: (u32, u32) = (900, 540);
+
+/// Writes SVG text to `path`: as it is, or rendered to PNG when the path ends in `.png`.
+pub fn write_figure(path: &Path, svg: &str) -> Result<()> {
+    let png = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if !png {
+        return std::fs::write(path, svg).map_err(|e| anyhow!("cannot write {}: {e}", path.display()));
+    }
+    let bytes = svg_to_png(svg).map_err(|e| anyhow!("plot {}: {e}", path.display()))?;
+    std::fs::write(path, bytes).map_err(|e| anyhow!("cannot write {}: {e}", path.display()))
+}
+
+/// Renders SVG text to PNG bytes (fonts: DejaVu, else the system's sans-serif).
+pub fn svg_to_png(svg: &str) -> Result<Vec<u8>> {
+    use resvg::{tiny_skia, usvg};
+    let mut opt = usvg::Options::default();
+    {
+        let db = opt.fontdb_mut();
+        db.load_fonts_dir("/usr/share/fonts/truetype/dejavu");
+        if db.is_empty() {
+            db.load_system_fonts();
+        }
+        db.set_sans_serif_family("DejaVu Sans");
+    }
+    let tree = usvg::Tree::from_str(svg, &opt).map_err(|e| anyhow!("cannot parse the SVG: {e}"))?;
+    let size = tree.size().to_int_size();
+    let mut pixmap =
+        tiny_skia::Pixmap::new(size.width(), size.height()).ok_or_else(|| anyhow!("cannot allocate the image"))?;
+    pixmap.fill(tiny_skia::Color::WHITE);
+    resvg::render(&tree, tiny_skia::Transform::default(), &mut pixmap.as_mut());
+    pixmap.encode_png().map_err(|e| anyhow!("cannot encode the PNG: {e}"))
+}
+
+/// Draws `series` into an SVG (or PNG, by the extension) file with axis labels (units
+/// included by the caller).
 pub fn line_plot(path: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series]) -> Result<()> {
+    let svg = line_plot_svg(title, x_label, y_label, series).map_err(|e| anyhow!("plot {}: {e}", path.display()))?;
+    write_figure(path, &svg)
+}
+
+/// The SVG text of a line plot.
+pub fn line_plot_svg(title: &str, x_label: &str, y_label: &str, series: &[Series]) -> Result<String> {
     let finite = |v: &&f64| v.is_finite();
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     for s in series {
@@ -35,46 +77,49 @@ pub fn line_plot(path: &Path, title: &str, x_label: &str, y_label: &str, series:
         }
     }
     if x0 > x1 || y0 > y1 {
-        return Err(anyhow!("nothing to plot in {}", path.display()));
+        return Err(anyhow!("nothing to plot"));
     }
     if x1 == x0 {
         x1 = x0 + 1.0;
     }
     let pad = ((y1 - y0) * 0.05).max(1e-12);
     let (y0, y1) = (y0 - pad, y1 + pad);
-    let root = SVGBackend::new(path, (900, 540)).into_drawing_area();
-    let err = |e: &dyn std::fmt::Display| anyhow!("plot {}: {e}", path.display());
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(44)
-        .y_label_area_size(64)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(|e| err(&e))?;
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc(y_label)
-        .draw()
-        .map_err(|e| err(&e))?;
-    for (i, s) in series.iter().enumerate() {
-        let color = COLORS[i % COLORS.len()];
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, PLOT_SIZE).into_drawing_area();
+        let err = |e: &dyn std::fmt::Display| anyhow!("{e}");
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 22))
+            .margin(12)
+            .x_label_area_size(44)
+            .y_label_area_size(64)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|e| err(&e))?;
         chart
-            .draw_series(LineSeries::new(
-                s.x.iter().copied().zip(s.y.iter().copied()),
-                color.stroke_width(2),
-            ))
-            .map_err(|e| err(&e))?
-            .label(s.label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
+            .configure_mesh()
+            .x_desc(x_label)
+            .y_desc(y_label)
+            .draw()
+            .map_err(|e| err(&e))?;
+        for (i, s) in series.iter().enumerate() {
+            let color = COLORS[i % COLORS.len()];
+            chart
+                .draw_series(LineSeries::new(
+                    s.x.iter().copied().zip(s.y.iter().copied()),
+                    color.stroke_width(2),
+                ))
+                .map_err(|e| err(&e))?
+                .label(s.label.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| err(&e))?;
+        root.present().map_err(|e| err(&e))?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| err(&e))?;
-    root.present().map_err(|e| err(&e))?;
-    Ok(())
+    Ok(svg)
 }

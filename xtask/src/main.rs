@@ -4,6 +4,8 @@
 //! - `test`: everything CI checks (format, clippy, all tests, the no_std target build)
 //! - `setup`: installs Debian packages, the rustup target and the Python venv
 
+mod firmware;
+mod fmu;
 mod setup;
 
 use anyhow::{bail, Context, Result};
@@ -96,6 +98,26 @@ fn test() -> Result<()> {
     c.run("workspace tests (cargo test --release)", || {
         run(cargo().args(["test", "--workspace", "--release"]))
     });
+    c.run(
+        "firmware: fmt, clippy, build, budgets, panic and step-cost ratchets",
+        firmware::check,
+    );
+    c.run(
+        "firmware: on-target unit tests under QEMU (m4f, m7)",
+        firmware::selftests,
+    );
+    c.run(
+        "firmware: reference cases, Step input and link robustness through QEMU",
+        firmware::host_tests,
+    );
+    c.run(
+        "FMU (FMI 2.0 and 3.0): C API, fmpy, libcosim, ecos and fmi-rs tests",
+        fmu::tests,
+    );
+    c.run(
+        "FMU: valgrind memcheck of an instantiate-simulate-free cycle",
+        fmu::memcheck,
+    );
     eprintln!("\n=== summary");
     for (n, s) in &c.passed {
         eprintln!("  ok     {n} ({s:.1} s)");
@@ -162,6 +184,15 @@ fn demo() -> Result<()> {
         println!("{name:<16} {ratio:>12} {:>8}  {paper}", field("events ="));
     }
     println!("CSV and SVG files are in {}", out.display());
+    // The paper's figures 2, 3, 5-8 and Table 1, with the comparison report.
+    let paper = out.join("paper");
+    let output = Command::new(&isolator).arg("paper").arg("--out").arg(&paper).output()?;
+    if !output.status.success() {
+        bail!("isolator paper failed: {}", String::from_utf8_lossy(&output.stderr));
+    }
+    print!("{}", String::from_utf8_lossy(&output.stdout));
+    fmu::demo()?;
+    firmware::demo()?;
     Ok(())
 }
 
@@ -171,11 +202,16 @@ fn main() -> std::process::ExitCode {
         Some("demo") => demo(),
         Some("test") => test(),
         Some("setup") => setup::all(),
+        Some("firmware") => firmware::report(),
+        Some("fmu") => fmu::main(&args[1..]),
         _ => {
-            eprintln!("usage: cargo xtask <demo|test|setup>");
+            eprintln!("usage: cargo xtask <demo|test|fmu|firmware|setup>");
+            eprintln!("  fmu    build target/fmu/FrictionIsolator.fmu and its cross-check files");
+            eprintln!("         (`fmu test`, `fmu memcheck`, `fmu demo`: only the FMU's checks of `test`/`demo`)");
             eprintln!("  demo   the paper's headline cases, printed beside the published values");
             eprintln!("  test   format, clippy, every test, the no_std thumbv7em build");
             eprintln!("  setup  install Debian packages, the rustup target and the Python venv");
+            eprintln!("  firmware  build both firmware ELFs into target/firmware/ and print their budgets");
             return std::process::ExitCode::from(2);
         }
     };

@@ -1,0 +1,151 @@
+//! The figures of one run that `sweep`, `optimize` and `paper` report: peaks, the largest
+//! jump of the primary acceleration, the stuck fraction, events and dissipated energy.
+//!
+//! A run starts at rest at t = 0 and ends at the stop time (by default the end of the pulse,
+//! T_p: the paper's first phase, during the shock). Units are SI throughout; the paper's
+//! nondimensional numbers are these divided by `pulse_amplitude` (displacements) when
+//! m1 = k1 = 1 (the defaults).
+
+use anyhow::{anyhow, bail, Result};
+use isolator_core::{Params, Simulator};
+
+/// One metric: its column name, unit and meaning.
+#[derive(Clone, Copy, Debug)]
+pub struct MetricInfo {
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub description: &'static str,
+}
+
+const fn m(name: &'static str, unit: &'static str, description: &'static str) -> MetricInfo {
+    MetricInfo {
+        name,
+        unit,
+        description,
+    }
+}
+
+/// The metrics in CSV column order (the order of [`RunMetrics::to_array`]).
+pub const METRICS: [MetricInfo; 9] = [
+    m(
+        "peak_x1",
+        "m",
+        "largest |x1| over the run (exact, extrema inside steps included)",
+    ),
+    m("peak_x2", "m", "largest |x2| over the run (0 in configuration 1)"),
+    m("peak_rel", "m", "largest |x1 - x2| over the run (0 in configuration 1)"),
+    m("peak_a1", "m/s2", "largest |a1| at the internal step boundaries"),
+    m(
+        "max_a1_jump",
+        "m/s2",
+        "largest change of a1 across one internal step (the acceleration discontinuity)",
+    ),
+    m("stick_fraction", "1", "time the friction mass is stuck / run duration"),
+    m("events", "", "stick/slip transitions (a breakaway at t = 0 included)"),
+    m("dissipated_energy", "J", "work done by friction"),
+    m(
+        "internal_step",
+        "s",
+        "the internal step the run used (max_a1_jump depends on it)",
+    ),
+];
+
+/// Index of a metric in [`METRICS`].
+pub fn metric_index(name: &str) -> Option<usize> {
+    METRICS.iter().position(|m| m.name == name)
+}
+
+/// The list of metric names, for error messages.
+pub fn metric_names() -> String {
+    METRICS.iter().map(|m| m.name).collect::<Vec<_>>().join(", ")
+}
+
+/// Is `name` a displacement metric (normalised by `pulse_amplitude` in the paper's tables)?
+pub fn is_displacement(name: &str) -> bool {
+    matches!(name, "peak_x1" | "peak_x2" | "peak_rel")
+}
+
+/// The figures of one run, SI units (see [`METRICS`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RunMetrics {
+    pub peak_x1: f64,
+    pub peak_x2: f64,
+    pub peak_rel: f64,
+    pub peak_a1: f64,
+    pub max_a1_jump: f64,
+    pub stick_fraction: f64,
+    pub events: u32,
+    pub dissipated_energy: f64,
+    pub internal_step: f64,
+}
+
+impl RunMetrics {
+    /// Values in [`METRICS`] order.
+    pub fn to_array(&self) -> [f64; METRICS.len()] {
+        [
+            self.peak_x1,
+            self.peak_x2,
+            self.peak_rel,
+            self.peak_a1,
+            self.max_a1_jump,
+            self.stick_fraction,
+            self.events as f64,
+            self.dissipated_energy,
+            self.internal_step,
+        ]
+    }
+
+    /// A metric by name.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        metric_index(name).map(|i| self.to_array()[i])
+    }
+}
+
+/// The duration of a run, s: `stop_time`, or the pulse length T_p.
+pub fn run_duration(params: &Params, stop_time: Option<f64>) -> Result<f64> {
+    let t = stop_time.unwrap_or_else(|| params.effective_pulse_duration());
+    if !(t.is_finite() && t > 0.0) {
+        bail!("--stop-time must be a finite number of seconds > 0 (got {t})");
+    }
+    Ok(t)
+}
+
+/// Runs one simulation from rest to `stop_time` (s; `None`: the end of the pulse) and
+/// returns its figures. The simulator steps at its own internal step (automatic: half a
+/// radian of the fastest mode, or `max_internal_step`), which divides the run evenly.
+pub fn run(params: &Params, stop_time: Option<f64>) -> Result<RunMetrics> {
+    let duration = run_duration(params, stop_time)?;
+    let mut sim = Simulator::<f64>::new(params, duration).map_err(|e| anyhow!("{e}"))?;
+    let h = sim.internal_step();
+    let steps = (duration / h).round().max(1.0) as u64;
+    let mut a_prev = sim.outputs().a1;
+    let mut peak_a1 = a_prev.abs();
+    let mut jump: f64 = 0.0;
+    for k in 0..steps {
+        if k + 1 == steps {
+            // The last step ends exactly at the stop time, whatever the rounding of k·h.
+            let rest = duration - sim.time();
+            if rest > 0.0 {
+                sim.advance(rest, 0.0, 0.0).map_err(|e| anyhow!("{e}"))?;
+            }
+        } else {
+            sim.advance(h, 0.0, 0.0).map_err(|e| anyhow!("{e}"))?;
+        }
+        let a = sim.outputs().a1;
+        peak_a1 = peak_a1.max(a.abs());
+        jump = jump.max((a - a_prev).abs());
+        a_prev = a;
+    }
+    let o = sim.outputs();
+    Ok(RunMetrics {
+        peak_x1: o.peak_x1,
+        peak_x2: o.peak_x2,
+        peak_rel: sim.peak_relative(),
+        peak_a1,
+        max_a1_jump: jump,
+        stick_fraction: (sim.stuck_time() / duration).clamp(0.0, 1.0),
+        events: o.events,
+        dissipated_energy: o.dissipated_energy,
+        internal_step: h,
+    })
+}
