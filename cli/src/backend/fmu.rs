@@ -38,6 +38,40 @@ fn check(status: fmi2Status, what: &str) -> Result<()> {
     Ok(())
 }
 
+/// Unpacks the FMU's binary for `platform` into a temporary directory (kept alive by the returned
+/// guard) after checking that its modelDescription.xml carries `attribute="expected"` (the guid
+/// or instantiationToken this program was built against).
+pub(super) fn unpack(
+    path: &std::path::Path,
+    platform: &str,
+    attribute: &str,
+    expected: &str,
+) -> Result<(tempfile::TempDir, std::path::PathBuf)> {
+    let file = std::fs::File::open(path)
+        .with_context(|| format!("cannot open {} (build it with `cargo xtask fmu`)", path.display()))?;
+    let mut zip = zip::ZipArchive::new(file).with_context(|| format!("{} is not a zip", path.display()))?;
+    let dir = tempfile::tempdir()?;
+    let so = dir.path().join(format!("{MODEL_IDENTIFIER}.so"));
+    {
+        let mut entry = zip.by_name(&format!("binaries/{platform}/{MODEL_IDENTIFIER}.so"))?;
+        std::io::copy(&mut entry, &mut std::fs::File::create(&so)?)?;
+    }
+    let mut xml = String::new();
+    std::io::Read::read_to_string(&mut zip.by_name("modelDescription.xml")?, &mut xml)?;
+    let found = xml
+        .split(&format!("{attribute}=\""))
+        .nth(1)
+        .and_then(|s| s.split('"').next())
+        .ok_or_else(|| anyhow!("no {attribute} in the FMU's modelDescription.xml"))?;
+    if found != expected {
+        bail!(
+            "{} has {attribute} {found}, this program expects {expected} (rebuild with `cargo xtask fmu`)",
+            path.display()
+        );
+    }
+    Ok((dir, so))
+}
+
 impl Backend for Fmu {
     fn name(&self) -> &str {
         "fmu"
@@ -45,29 +79,8 @@ impl Backend for Fmu {
 
     fn run(&mut self, sc: &Scenario) -> Result<Trajectory> {
         let path = fmu_path();
-        let file = std::fs::File::open(&path)
-            .with_context(|| format!("cannot open {} (build it with `cargo xtask fmu`)", path.display()))?;
-        let mut zip = zip::ZipArchive::new(file).with_context(|| format!("{} is not a zip", path.display()))?;
-        let dir = tempfile::tempdir()?;
-        let so = dir.path().join(format!("{MODEL_IDENTIFIER}.so"));
-        {
-            let mut entry = zip.by_name(&format!("binaries/linux64/{MODEL_IDENTIFIER}.so"))?;
-            std::io::copy(&mut entry, &mut std::fs::File::create(&so)?)?;
-        }
-        let mut xml = String::new();
-        std::io::Read::read_to_string(&mut zip.by_name("modelDescription.xml")?, &mut xml)?;
-        let fmu_guid = xml
-            .split("guid=\"")
-            .nth(1)
-            .and_then(|s| s.split('"').next())
-            .ok_or_else(|| anyhow!("no guid in the FMU's modelDescription.xml"))?;
-        if fmu_guid != guid() {
-            bail!(
-                "{} has guid {fmu_guid}, this program expects {} (rebuild with `cargo xtask fmu`)",
-                path.display(),
-                guid()
-            );
-        }
+        let fmu_guid = guid();
+        let (_dir, so) = unpack(&path, "linux64", "guid", &fmu_guid)?;
         // SAFETY: the library is the FMU's binary; calls follow the FMI 2.0 sequence.
         let lib = unsafe { Fmi2Binding::new(&so) }.with_context(|| format!("cannot load {}", so.display()))?;
         let callbacks = fmi2CallbackFunctions {
@@ -78,7 +91,7 @@ impl Backend for Fmu {
             componentEnvironment: std::ptr::null_mut(),
         };
         let name = CString::new("isolator")?;
-        let g = CString::new(fmu_guid)?;
+        let g = CString::new(fmu_guid.as_str())?;
         let c = unsafe {
             lib.fmi2Instantiate(
                 name.as_ptr(),

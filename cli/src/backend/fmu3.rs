@@ -10,7 +10,7 @@ use crate::scenario::Scenario;
 use crate::trajectory::{Trajectory, COLUMNS};
 use anyhow::{anyhow, bail, Context, Result};
 use fmi_sys::fmi3::*;
-use friction_isolator::model_description::{instantiation_token, MODEL_IDENTIFIER};
+use friction_isolator::model_description::instantiation_token;
 use friction_isolator::variables::{by_name, Type};
 use isolator_core::{Excitation, OUTPUTS, PARAMETERS};
 use std::ffi::{CStr, CString};
@@ -56,33 +56,12 @@ impl Backend for Fmu3 {
 
     fn run(&mut self, sc: &Scenario) -> Result<Trajectory> {
         let path = fmu3_path();
-        let file = std::fs::File::open(&path)
-            .with_context(|| format!("cannot open {} (build it with `cargo xtask fmu`)", path.display()))?;
-        let mut zip = zip::ZipArchive::new(file).with_context(|| format!("{} is not a zip", path.display()))?;
-        let dir = tempfile::tempdir()?;
-        let so = dir.path().join(format!("{MODEL_IDENTIFIER}.so"));
-        {
-            let mut entry = zip.by_name(&format!("binaries/x86_64-linux/{MODEL_IDENTIFIER}.so"))?;
-            std::io::copy(&mut entry, &mut std::fs::File::create(&so)?)?;
-        }
-        let mut xml = String::new();
-        std::io::Read::read_to_string(&mut zip.by_name("modelDescription.xml")?, &mut xml)?;
-        let token = xml
-            .split("instantiationToken=\"")
-            .nth(1)
-            .and_then(|s| s.split('"').next())
-            .ok_or_else(|| anyhow!("no instantiationToken in the FMU's modelDescription.xml"))?;
-        if token != instantiation_token() {
-            bail!(
-                "{} has instantiationToken {token}, this program expects {} (rebuild with `cargo xtask fmu`)",
-                path.display(),
-                instantiation_token()
-            );
-        }
+        let token = instantiation_token();
+        let (_dir, so) = super::fmu::unpack(&path, "x86_64-linux", "instantiationToken", &token)?;
         // SAFETY: the library is the FMU's binary; calls follow the FMI 3.0 sequence.
         let lib = unsafe { Fmi3Binding::new(&so) }.with_context(|| format!("cannot load {}", so.display()))?;
         let name = CString::new("isolator")?;
-        let t = CString::new(token)?;
+        let t = CString::new(token.as_str())?;
         let c = unsafe {
             lib.fmi3InstantiateCoSimulation(
                 name.as_ptr(),
