@@ -30,6 +30,7 @@ pub mod outputs;
 pub mod params;
 mod poly;
 pub mod scalar;
+pub mod step_matrix;
 pub mod stepper;
 
 pub use expm::expm;

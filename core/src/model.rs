@@ -6,8 +6,9 @@
 //! x(t+h) = Φ_mode x(t) with Φ_mode = exp(A_mode h), computed once per parameter set.
 
 use crate::expm::expm_minus_identity;
-use crate::params::{Configuration, Excitation, ParamError, Params};
+use crate::params::{Configuration, Excitation, FrictionLaw, ParamError, Params};
 use crate::scalar::Real;
+use crate::step_matrix::StepMatrices;
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
@@ -80,21 +81,13 @@ pub struct Model<T: Real> {
     pub a_stick: Matrix<T>,
     /// Constant column of A per newton of friction resisting positive slip, 1/kg.
     pub a_slip_col: Vector<T>,
-    /// Increments Φ − I of the free and stuck transition matrices over `h`: a step is
-    /// x + (Φ − I)·x, which keeps the small entries at full relative precision (in f32 the
-    /// entries of Φ near 1 would round to ±6e-8 per step, a drift growing with the steps).
-    pub dphi_free: Matrix<T>,
-    pub dphi_stick: Matrix<T>,
-    /// Constant column of Φ per newton of friction resisting positive slip.
-    pub dphi_slip_col: Vector<T>,
+    /// The exact flows over `h` with their event quantities, as one product per step.
+    pub steps: StepMatrices<T>,
     /// f_req = r·x: the friction force that keeps the friction DOF stuck, N
     /// (the same sign convention as the kinetic force σF).
     pub r_stick: Vector<T>,
     /// d(f_req)/dt = r_dot·x while stuck, N/s.
     pub r_stick_dot: Vector<T>,
-    /// Slope of the slip event function σ·v_j while sliding: (σ·A_σ row v_j)·x, m/s².
-    pub slip_slope_pos: Vector<T>,
-    pub slip_slope_neg: Vector<T>,
     /// Coulomb friction acts as modes (exact law and F > 0).
     pub modes: bool,
 }
@@ -107,6 +100,42 @@ impl<T: Real> Model<T> {
     /// Validates `params` and precomputes the flows for an internal step no longer than
     /// `h_max` (s) nor the automatic bound.
     pub fn new(params: &Params, h_max: f64) -> Result<Self, ParamError> {
+        let mut m = Self::blank();
+        m.configure(params, h_max).map(|_| m)
+    }
+
+    /// A model that advances nothing: zero rates, and no call may advance it
+    /// (`longest_call` = 0). Storage to [`Model::configure`] in place.
+    pub fn blank() -> Self {
+        let zero = T::zero();
+        Model {
+            params: Params::default(),
+            fz: Z2,
+            fv: V2,
+            fm: T::one(),
+            f_kin: zero,
+            f_static: zero,
+            tp: zero,
+            half_u: zero,
+            omega: zero,
+            amp: zero,
+            step: zero,
+            h: zero,
+            longest_call: zero,
+            rho: 0.0,
+            a_free: Matrix::zeros(),
+            a_stick: Matrix::zeros(),
+            a_slip_col: Vector::zeros(),
+            steps: StepMatrices::zero(),
+            r_stick: Vector::zeros(),
+            r_stick_dot: Vector::zeros(),
+            modes: false,
+        }
+    }
+
+    /// [`Model::new`] in place (no model-sized temporaries: the firmware's stack). On error
+    /// the model is unchanged.
+    pub fn configure(&mut self, params: &Params, h_max: f64) -> Result<(), ParamError> {
         params.validate()?;
         if !(h_max.is_finite() && h_max > 0.0) {
             return Err(ParamError::BadStep { value: h_max });
@@ -157,14 +186,10 @@ impl<T: Real> Model<T> {
         a_stick.row_mut(fv).fill(0.0);
         a_stick.row_mut(fz).fill(0.0);
         // f_req = m·(free acceleration of the friction DOF): its row of `a` times m.
-        let r = a.row(fv).transpose() * fm;
-        let mut r_stick = r;
+        let a_fv: [f64; N] = core::array::from_fn(|j| a[(fv, j)]);
+        let mut r_stick: [f64; N] = a_fv.map(|v| v * fm);
         r_stick[fv] = 0.0; // v_j = 0 while stuck
-        let r_stick_dot = (r_stick.transpose() * a_stick).transpose();
-
-        // Unit friction (+1 N resisting positive slip): constant column −1/m on the friction DOF.
-        let mut a_unit = a;
-        a_unit[(fv, ONE)] = -1.0 / fm;
+        let r_stick_dot: [f64; N] = core::array::from_fn(|j| (0..N).map(|i| r_stick[i] * a_stick[(i, j)]).sum());
 
         // Internal step: half a radian of the fastest rate, so that event checks by Hermite
         // cubics and the Taylor series of the flow are both reliable.
@@ -181,43 +206,41 @@ impl<T: Real> Model<T> {
             return Err(ParamError::BadStep { value: h_max });
         }
         let h = h_max / steps;
+        if p.friction_law != FrictionLaw::Coulomb && !(h * smoothed_stiffness(&p) <= crate::stepper::MAX_RK4_SUBSTEPS) {
+            return Err(ParamError::MustBePositive {
+                name: "smoothing",
+                value: -p.smoothing,
+            });
+        }
 
-        let mut a_slip_col = SVector::<f64, N>::zeros();
-        a_slip_col[fv] = -1.0 / fm;
+        // Unit friction (+1 N resisting positive slip) in the constant column: one exponential
+        // gives the free flow (the other columns) and the friction column together.
         let bad = ParamError::BadStep { value: h };
-        let dphi_free = expm_minus_identity(&(a * h)).ok_or(bad)?;
-        let dphi_stick = expm_minus_identity(&(a_stick * h)).ok_or(bad)?;
-        // The unit friction column: exponential of the free system with it in the constant column.
-        let dphi_slip_col = expm_minus_identity(&(a_unit * h)).ok_or(bad)?.column(ONE).map(T::of);
+        let mut a_unit = a;
+        a_unit[(fv, ONE)] = -1.0 / fm;
+        let e_unit = expm_minus_identity(&(a_unit * h)).ok_or(bad)?;
+        let e_stick = expm_minus_identity(&(a_stick * h)).ok_or(bad)?;
 
-        let mut m = Model {
-            params: p,
-            fz,
-            fv,
-            fm: T::of(fm),
-            f_kin: T::zero(),
-            f_static: T::zero(),
-            tp: T::of(tp),
-            half_u: T::of(0.5 * p.pulse_amplitude),
-            omega: T::of(omega),
-            amp: T::of(amp),
-            step: T::of(h_max),
-            h: T::of(h),
-            longest_call: T::of(h * crate::stepper::MAX_INTERNAL_STEPS_PER_CALL),
-            rho,
-            a_free: cast(&a),
-            a_stick: cast(&a_stick),
-            a_slip_col: a_slip_col.map(T::of),
-            dphi_free: cast(&dphi_free),
-            dphi_stick: cast(&dphi_stick),
-            dphi_slip_col,
-            r_stick: r_stick.map(T::of),
-            r_stick_dot: r_stick_dot.map(T::of),
-            slip_slope_pos: Vector::zeros(),
-            slip_slope_neg: Vector::zeros(),
-            modes: false,
-        };
-        m.set_friction(p.F).map(|_| m)
+        // Validated and computed: from here on nothing fails.
+        self.steps.set_slip(&e_unit, fv, &a_fv, fm);
+        self.steps.set_stick(&e_stick, &r_stick, &r_stick_dot);
+        self.params = p;
+        (self.fz, self.fv, self.fm) = (fz, fv, T::of(fm));
+        self.tp = T::of(tp);
+        self.half_u = T::of(0.5 * p.pulse_amplitude);
+        self.omega = T::of(omega);
+        self.amp = T::of(amp);
+        self.step = T::of(h_max);
+        self.h = T::of(h);
+        self.longest_call = T::of(h * crate::stepper::MAX_INTERNAL_STEPS_PER_CALL);
+        self.rho = rho;
+        self.a_free = cast(&a);
+        self.a_stick = cast(&a_stick);
+        self.a_slip_col = Vector::zeros();
+        self.a_slip_col[fv] = T::of(-1.0 / fm);
+        self.r_stick = Vector::from(r_stick.map(T::of));
+        self.r_stick_dot = Vector::from(r_stick_dot.map(T::of));
+        self.set_friction(p.F)
     }
 
     /// Changes the kinetic friction force F (N) without recomputing any exponential:
@@ -228,12 +251,8 @@ impl<T: Real> Model<T> {
         self.params = p;
         self.f_kin = T::of(f);
         self.f_static = T::of(p.static_friction());
-        let mut slope = self.a_free.row(self.fv).transpose();
-        slope[ONE] = -self.f_kin / self.fm;
-        self.slip_slope_pos = slope;
-        slope[ONE] = self.f_kin / self.fm;
-        self.slip_slope_neg = -slope;
-        self.modes = p.friction_law == crate::params::FrictionLaw::Coulomb && p.F > 0.0;
+        self.steps.set_friction(self.f_kin);
+        self.modes = p.friction_law == FrictionLaw::Coulomb && p.F > 0.0;
         Ok(())
     }
 
@@ -258,18 +277,18 @@ impl<T: Real> Model<T> {
         }
     }
 
-    /// The exact flow over one internal step `h`.
-    #[inline]
-    pub fn flow(&self, mode: Mode, x: &Vector<T>) -> Vector<T> {
-        match mode {
-            Mode::Stick => x + self.dphi_stick * x,
-            Mode::Free => x + self.dphi_free * x,
-            _ => x + self.dphi_free * x + self.dphi_slip_col * (mode.sigma::<T>() * self.f_kin),
-        }
-    }
-
     /// True when Coulomb friction acts as modes (exact law and F > 0).
     pub fn has_modes(&self) -> bool {
         self.modes
     }
+}
+
+/// Largest rate (1/s) of the smoothed friction law: its slope F·a·(2/√π or 1) over the mass.
+pub(crate) fn smoothed_stiffness(p: &Params) -> f64 {
+    let m = if p.dofs() == 2 { p.m2 } else { p.m1 };
+    let slope = match p.friction_law {
+        FrictionLaw::Erf => 2.0 / libm::sqrt(core::f64::consts::PI),
+        _ => 1.0,
+    };
+    p.F * p.smoothing * slope / m
 }

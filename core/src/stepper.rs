@@ -5,6 +5,7 @@ use crate::outputs::Outputs;
 use crate::params::{Excitation, FrictionLaw, ParamError, Params};
 use crate::poly::Poly;
 use crate::scalar::Real;
+use crate::step_matrix::{MOVING, QDOT_END, QDOT_START, Q_END, Q_START};
 use serde::{Deserialize, Serialize};
 
 /// At most this many transitions are located in one internal step; past it the rest of the
@@ -13,7 +14,7 @@ use serde::{Deserialize, Serialize};
 pub const MAX_EVENTS_PER_STEP: u32 = 8;
 
 /// Largest number of RK4 sub-steps per internal step for the smoothed laws.
-const MAX_RK4_SUBSTEPS: f64 = 1.0e6;
+pub(crate) const MAX_RK4_SUBSTEPS: f64 = 1.0e6;
 
 /// A stick–slip transition.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -95,21 +96,46 @@ fn dot<T: Real>(a: &Vector<T>, b: &Vector<T>) -> T {
     a.dot(b)
 }
 
+/// The smaller and the larger of two values: one instruction each (`f64::min` and `max` also
+/// sort out NaN, which the hot path never sees: every input is validated finite).
+#[inline(always)]
+fn lesser<T: Real>(a: T, b: T) -> T {
+    if b < a {
+        b
+    } else {
+        a
+    }
+}
+
+#[inline(always)]
+fn greater<T: Real>(a: T, b: T) -> T {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
+
 /// Could a function with values g0, g1 and slopes d0, d1 at the ends of [0, tau] reach zero
 /// inside? Checks the Hermite cubic with a margin for its interpolation error (tau is at
 /// most half a radian of the fastest mode, so the quartic remainder is far smaller).
+#[inline(always)]
 fn may_reach_zero<T: Real>(g0: T, d0: T, g1: T, d1: T, tau: T) -> bool {
     if g1 <= T::zero() || g0 < T::zero() {
         return true;
     }
-    let m0 = d0 * tau;
-    let m1 = d1 * tau;
-    let margin = (m0.abs() + m1.abs()) * T::of(0.02);
+    let slopes = (d0.abs() + d1.abs()) * tau;
     // The Hermite basis functions of the slopes are at most 4/27 in magnitude, so the cubic
     // stays above min(g0, g1) − 0.15·(|m0| + |m1|): the common case needs no sampling.
-    if g0.min(g1) - (m0.abs() + m1.abs()) * T::of(0.15) > margin {
-        return false;
-    }
+    lesser(g0, g1) - slopes * T::of(0.15) <= slopes * T::of(0.02) && cubic_reaches_margin(g0, d0 * tau, g1, d1 * tau)
+}
+
+/// Samples the Hermite cubic with end values g0, g1 and scaled slopes m0, m1 for a value within
+/// its error margin 0.02·(|m0| + |m1|) of zero.
+#[cold]
+#[inline(never)]
+fn cubic_reaches_margin<T: Real>(g0: T, m0: T, g1: T, m1: T) -> bool {
+    let margin = (m0.abs() + m1.abs()) * T::of(0.02);
     let c2 = T::of(3.0) * (g1 - g0) - T::of(2.0) * m0 - m1;
     let c3 = T::of(2.0) * (g0 - g1) + m0 + m1;
     [0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875].iter().any(|&th| {
@@ -121,22 +147,25 @@ fn may_reach_zero<T: Real>(g0: T, d0: T, g1: T, d1: T, tau: T) -> bool {
 impl<T: Real> Simulator<T> {
     /// A simulation at rest at t = 0 whose internal steps divide `h` (s) evenly.
     pub fn new(params: &Params, h: f64) -> Result<Self, ParamError> {
-        let model = Model::<T>::new(params, h)?;
-        if model.params.friction_law != FrictionLaw::Coulomb {
-            let substeps = model.h.as_f64() * smoothed_stiffness(&model.params);
-            if !(substeps <= MAX_RK4_SUBSTEPS) {
-                return Err(ParamError::MustBePositive {
-                    name: "smoothing",
-                    value: -model.params.smoothing,
-                });
-            }
-        }
-        let mut sim = Simulator {
-            model,
+        let mut sim = Self::blank();
+        sim.configure(params, h).map(|_| sim)
+    }
+
+    /// Storage for [`Simulator::configure`]: refuses every advance until configured.
+    pub fn blank() -> Self {
+        Simulator {
+            model: Model::blank(),
             s: Self::rest_state(),
-        };
-        sim.reset();
-        Ok(sim)
+        }
+    }
+
+    /// [`Simulator::new`] in place, without simulator-sized temporaries (the firmware builds
+    /// one in a static with a 4 KiB stack). On error the simulator is unchanged; on success
+    /// it is at rest at t = 0.
+    pub fn configure(&mut self, params: &Params, h: f64) -> Result<(), ParamError> {
+        self.model.configure(params, h)?;
+        self.reset();
+        Ok(())
     }
 
     fn rest_state() -> State<T> {
@@ -295,8 +324,38 @@ impl<T: Real> Simulator<T> {
     /// One step of the length given to [`Simulator::new`], with the versed-sine pulse or the
     /// held external input.
     pub fn step(&mut self) {
+        // Nothing to validate for the pulse or an input held since the last step.
+        let held = self.model.params.excitation == Excitation::VersedSine || self.s.x[HS] == T::zero();
+        if !(held && self.try_quiet_step(self.model.step)) {
+            self.step_by_segments();
+        }
+    }
+
+    /// [`Simulator::step`] when it is not one quiet internal step (kept out of line so that
+    /// the quiet step stays small).
+    #[inline(never)]
+    fn step_by_segments(&mut self) {
         let a = self.s.x[HC];
         let _ = self.advance(self.model.step, a, a);
+    }
+
+    /// The common case: a call of exactly one internal step `dt` (s) that provably crosses
+    /// nothing, taken by one matrix–vector product. False (and nothing changed) otherwise.
+    #[inline]
+    fn try_quiet_step(&mut self, dt: T) -> bool {
+        let quiet = dt == self.model.h
+            && dt > T::zero()
+            && !self.s.just_switched
+            && self.s.window_left <= T::zero()
+            && self.model.params.friction_law == FrictionLaw::Coulomb
+            && !(self.s.pulse_active && self.ends_within((self.model.tp - self.s.t) + self.s.t_lost, dt))
+            && self.quiet_step(self.model.has_modes());
+        if quiet {
+            // One whole internal step: its event window opened and closed with no events.
+            self.s.window_events = 0;
+            self.add_time(dt);
+        }
+        quiet
     }
 
     /// The step of [`Simulator::step`], s.
@@ -338,6 +397,12 @@ impl<T: Real> Simulator<T> {
             self.s.x[HC] = a_start;
             self.s.x[HS] = slope;
         }
+        if self.try_quiet_step(dt) {
+            return Ok(Advance {
+                advanced: dt,
+                event: None,
+            });
+        }
         let (t0, lost0) = (self.s.t, self.s.t_lost);
         let tiny = T::EPS * T::of(64.0);
         let h = self.model.h;
@@ -352,13 +417,10 @@ impl<T: Real> Simulator<T> {
             } else {
                 h
             };
-            let mut pulse_end = false;
-            if self.s.pulse_active {
-                let to_end = ((self.model.tp - t0) + lost0) - done;
-                if to_end <= tau * (T::one() + tiny) {
-                    tau = to_end.max(T::zero());
-                    pulse_end = true;
-                }
+            let to_end = ((self.model.tp - t0) + lost0) - done;
+            let pulse_end = self.s.pulse_active && self.ends_within(to_end, tau);
+            if pulse_end {
+                tau = to_end.max(T::zero());
             }
             if self.s.window_left <= T::zero() {
                 self.s.window_left = h;
@@ -398,6 +460,14 @@ impl<T: Real> Simulator<T> {
         })
     }
 
+    /// Does a pulse end `to_end` (s) away fall within a segment of `tau` (s)? Within rounding of
+    /// T_p too, so that a step ending a few ulps short of T_p (an importer's communication point)
+    /// ends the pulse rather than leave it to a zero-length segment of the next step.
+    #[inline]
+    fn ends_within(&self, to_end: T, tau: T) -> bool {
+        to_end <= tau * (T::one() + T::EPS * T::of(64.0)) + self.model.tp * T::EPS * T::of(4.0)
+    }
+
     /// Compensated t += dt.
     fn add_time(&mut self, dt: T) {
         let y = dt - self.s.t_lost;
@@ -418,40 +488,46 @@ impl<T: Real> Simulator<T> {
             self.s.overflows = self.s.overflows.saturating_add(1);
             self.s.window_events = MAX_EVENTS_PER_STEP + 1;
         }
-        let x = Vector::from(self.s.x);
-        if tau == self.model.h && !self.s.just_switched {
-            let xn = self.model.flow(self.s.mode, &x);
-            let base = self.base_motion(&x, &xn, tau);
-            let quiet = !(watch && self.may_transition(&x, &xn, tau));
-            if quiet && !self.may_exceed_peak(&x, &xn, tau, base) {
-                self.accept_with_base(&x, &xn, tau, base[1]);
-                return (tau, None);
-            }
+        if tau == self.model.h && !self.s.just_switched && self.quiet_step(watch) {
+            return (tau, None);
         }
-        self.taylor_segment(&x, tau, watch)
+        self.taylor_segment(&Vector::from(self.s.x), tau, watch)
     }
 
-    /// Could the mode end inside the step, judged from the event functions (≥ 0 while the mode
-    /// holds) and their slopes at both ends?
-    fn may_transition(&self, x0: &Vector<T>, x1: &Vector<T>, tau: T) -> bool {
+    /// Takes a whole internal step by the step product if it provably crosses no transition
+    /// (judged from the event quantity and its rate at both ends) and no new peak.
+    #[inline]
+    fn quiet_step(&mut self, watch: bool) -> bool {
         let m = &self.model;
-        let slip =
-            |sg: T, slope: &Vector<T>| may_reach_zero(sg * x0[m.fv], slope.dot(x0), sg * x1[m.fv], slope.dot(x1), tau);
-        match self.s.mode {
-            Mode::SlipPos => slip(T::one(), &m.slip_slope_pos),
-            Mode::SlipNeg => slip(-T::one(), &m.slip_slope_neg),
-            Mode::Stick => {
-                let (f0, f1) = (m.r_stick.dot(x0), m.r_stick.dot(x1));
-                let (d0, d1) = (m.r_stick_dot.dot(x0), m.r_stick_dot.dot(x1));
-                let fs = m.f_static;
-                may_reach_zero(fs - f0, -d0, fs - f1, -d1, tau) || may_reach_zero(fs + f0, d0, fs + f1, d1, tau)
-            }
-            Mode::Free => false,
+        let (x0, h, mode) = (&self.s.x, m.h, self.s.mode);
+        let y = m.steps.product(mode, x0);
+        let x1: [T; N] = core::array::from_fn(|i| if i < MOVING { x0[i] + y[i] } else { x0[i] });
+        let may_transition = watch
+            && match mode {
+                Mode::SlipPos | Mode::SlipNeg => {
+                    let sg = mode.sigma::<T>();
+                    may_reach_zero(sg * x0[m.fv], sg * y[QDOT_START], sg * x1[m.fv], sg * y[QDOT_END], h)
+                }
+                Mode::Stick => {
+                    let (f0, d0, f1, d1) = (y[Q_START], y[QDOT_START], y[Q_END], y[QDOT_END]);
+                    let fs = m.f_static;
+                    may_reach_zero(fs - f0, -d0, fs - f1, -d1, h) || may_reach_zero(fs + f0, d0, fs + f1, d1, h)
+                }
+                Mode::Free => false,
+            };
+        if may_transition {
+            return false;
         }
+        let base = self.base_motion(x0, &x1, h);
+        if self.may_exceed_peak(x0, &x1, h, base) {
+            return false;
+        }
+        self.accept_with_base(y[m.fz], &x1, h, base[1]);
+        true
     }
 
     /// Base displacement (m) and velocity (m/s) at the start of a segment and at its end after `tau`.
-    fn base_motion(&self, x0: &Vector<T>, x1: &Vector<T>, tau: T) -> [(T, T); 2] {
+    fn base_motion(&self, x0: &[T; N], x1: &[T; N], tau: T) -> [(T, T); 2] {
         match self.model.params.excitation {
             Excitation::VersedSine if self.s.pulse_active => {
                 let (hu, w) = (self.model.half_u, self.model.omega);
@@ -473,10 +549,10 @@ impl<T: Real> Simulator<T> {
     /// Could |x1|, |x2| or |x1 − x2| reach beyond its running peak inside the step? Only where
     /// its velocity changes sign, and only if the endpoint values plus a generous bulge
     /// (τ·(|v0| + |v1|); the velocity passes through zero in between) reach the peak.
-    fn may_exceed_peak(&self, x0: &Vector<T>, x1: &Vector<T>, tau: T, base: [(T, T); 2]) -> bool {
+    fn may_exceed_peak(&self, x0: &[T; N], x1: &[T; N], tau: T, base: [(T, T); 2]) -> bool {
         let [(u0, vb0), (u1, vb1)] = base;
         let beyond = |q0: T, d0: T, q1: T, d1: T, peak: T| {
-            ((d0 < T::zero()) != (d1 < T::zero())) && q0.abs().max(q1.abs()) + tau * (d0.abs() + d1.abs()) >= peak
+            ((d0 < T::zero()) != (d1 < T::zero())) && greater(q0.abs(), q1.abs()) + tau * (d0.abs() + d1.abs()) >= peak
         };
         let p = &self.s.peak;
         beyond(x0[Z1] + u0, x0[V1] + vb0, x1[Z1] + u1, x1[V1] + vb1, p[0])
@@ -486,28 +562,30 @@ impl<T: Real> Simulator<T> {
     }
 
     /// Takes the segment's end state: friction work, external base motion, peaks.
-    fn accept(&mut self, x0: &Vector<T>, x1: &Vector<T>, tau: T) {
+    fn accept(&mut self, x0: &[T; N], x1: &[T; N], tau: T) {
         let base = self.base_motion(x0, x1, tau);
-        self.accept_with_base(x0, x1, tau, base[1]);
+        self.accept_with_base(x1[self.model.fz] - x0[self.model.fz], x1, tau, base[1]);
     }
 
-    /// [`Self::accept`] with the base displacement and velocity at the end already known.
-    fn accept_with_base(&mut self, x0: &Vector<T>, x1: &Vector<T>, tau: T, (u, vb): (T, T)) {
+    /// [`Self::accept`] with the friction DOF's displacement increment `dz` (m) and the base
+    /// displacement and velocity at the end already known.
+    #[inline]
+    fn accept_with_base(&mut self, dz: T, x1: &[T; N], tau: T, (u, vb): (T, T)) {
         let m = &self.model;
         let sg = self.s.mode.sigma::<T>();
         if sg != T::zero() {
             // Slip direction is fixed within the segment, so the work is σF·Δz exactly.
-            self.s.dissipated += m.f_kin * sg * (x1[m.fz] - x0[m.fz]);
+            self.s.dissipated += m.f_kin * sg * dz;
         }
         if m.params.excitation == Excitation::External {
             (self.s.ub, self.s.vb) = (u, vb);
         }
-        self.s.x = (*x1).into();
+        self.s.x = *x1;
         self.s.just_switched = false;
-        self.s.peak[0] = self.s.peak[0].max((x1[Z1] + u).abs());
+        self.s.peak[0] = greater(self.s.peak[0], (x1[Z1] + u).abs());
         if m.params.dofs() == 2 {
-            self.s.peak[1] = self.s.peak[1].max((x1[Z2] + u).abs());
-            self.s.peak[2] = self.s.peak[2].max((x1[Z1] - x1[Z2]).abs());
+            self.s.peak[1] = greater(self.s.peak[1], (x1[Z2] + u).abs());
+            self.s.peak[2] = greater(self.s.peak[2], (x1[Z1] - x1[Z2]).abs());
         }
         if self.s.mode == Mode::Stick {
             self.s.stuck_time += tau;
@@ -517,12 +595,29 @@ impl<T: Real> Simulator<T> {
     /// The step by the Taylor series of the exact flow: locates the first transition and the
     /// extrema of |x1|, |x2| inside it.
     fn taylor_segment(&mut self, x: &Vector<T>, tau: T, watch: bool) -> (T, Option<Event<T>>) {
-        let n = T::TAYLOR_TERMS;
         let a = self.model.a(self.s.mode);
         let mut u = [Vector::<T>::zeros(); crate::scalar::MAX_TAYLOR_TERMS + 1];
         u[0] = *x;
-        for k in 1..=n {
+        // Terms until the tail is provably below rounding: with ν = ‖A‖∞·τ, every later term is at
+        // most ν/(k+1) times the one before, so the tail after term k is below s_k·ν/(k+1−ν),
+        // s_k = ‖u_k‖∞·τ^k. Short steps need far fewer than TAYLOR_TERMS (about 9 in f64 for
+        // the paper's 1000 steps a pulse).
+        let nu = a
+            .row_iter()
+            .map(|r| r.iter().fold(T::zero(), |acc, v| acc + v.abs()))
+            .fold(T::zero(), T::max)
+            * tau;
+        let floor = T::EPS / T::of(8.0) * x.amax();
+        let mut n = T::TAYLOR_TERMS;
+        let mut tau_k = T::one();
+        for k in 1..=T::TAYLOR_TERMS {
             u[k] = (a * u[k - 1]) / T::of(k as f64);
+            tau_k *= tau;
+            let bound = T::of(k as f64 + 1.0) - nu;
+            if k >= 2 && bound > T::zero() && u[k].amax() * tau_k * nu <= floor * bound {
+                n = k;
+                break;
+            }
         }
         let row = |e: &Vector<T>, konst: T| {
             let mut p = Poly::zero(n);
@@ -609,7 +704,7 @@ impl<T: Real> Simulator<T> {
             xn[HS] = T::zero();
         }
         let from = self.s.mode;
-        self.accept(x, &xn, t_stop);
+        self.accept(&(*x).into(), &xn.into(), t_stop);
         match event_at {
             None => (tau, None),
             Some(_) => {
@@ -681,7 +776,7 @@ impl<T: Real> Simulator<T> {
     /// Smoothed friction laws: classical RK4 with sub-steps short enough for their stiffness.
     fn rk4(&mut self, tau: T) {
         let m = &self.model;
-        let stiff = smoothed_stiffness(&m.params);
+        let stiff = crate::model::smoothed_stiffness(&m.params);
         let n = libm::ceil(tau.as_f64() * stiff).clamp(1.0, MAX_RK4_SUBSTEPS);
         let hs = tau / T::of(n);
         let (fv, fm, fk) = (m.fv, m.fm, m.f_kin);
@@ -713,7 +808,7 @@ impl<T: Real> Simulator<T> {
             let mut x1 = x0 + (k1 + k2 * two + k3 * two + k4) * (hs * sixth);
             x1[ONE] = T::one();
             self.s.dissipated += (w1 + w2 * two + w3 * two + w4) * (hs * sixth);
-            self.accept(&x0, &x1, hs);
+            self.accept(&x0.into(), &x1.into(), hs);
         }
     }
 
@@ -774,14 +869,4 @@ impl<T: Real> Simulator<T> {
             events: self.s.events,
         }
     }
-}
-
-/// Largest rate (1/s) of the smoothed friction law: its slope F·a·(2/√π or 1) over the mass.
-fn smoothed_stiffness(p: &Params) -> f64 {
-    let m = if p.dofs() == 2 { p.m2 } else { p.m1 };
-    let slope = match p.friction_law {
-        FrictionLaw::Erf => 2.0 / libm::sqrt(core::f64::consts::PI),
-        _ => 1.0,
-    };
-    p.F * p.smoothing * slope / m
 }

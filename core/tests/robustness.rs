@@ -76,6 +76,35 @@ fn bad_steps_and_inputs_are_refused_and_change_nothing() {
     assert_eq!(sim.set_state(&s), Err(StepError::BadInput));
 }
 
+#[test]
+fn configure_in_place_equals_new_and_a_refused_configuration_changes_nothing() {
+    let p = Params::default();
+    let h = p.effective_pulse_duration() / 500.0;
+    let mut fresh = Simulator::<f64>::new(&p, h).unwrap();
+    // A blank simulator refuses to advance until configured.
+    let mut sim = Simulator::<f64>::blank();
+    assert_eq!(sim.advance(h, 0.0, 0.0), Err(StepError::TooLong));
+    sim.configure(&p, h).unwrap();
+    for _ in 0..300 {
+        sim.step();
+        fresh.step();
+    }
+    assert_eq!(sim.state(), fresh.state());
+    let before = sim.state();
+    let mut bad = p;
+    bad.m2 = -1.0;
+    assert!(matches!(
+        sim.configure(&bad, h),
+        Err(ParamError::MustBePositive { name: "m2", .. })
+    ));
+    assert!(matches!(sim.configure(&p, f64::NAN), Err(ParamError::BadStep { .. })));
+    assert_eq!(sim.state(), before);
+    assert_eq!(sim.params(), &p);
+    sim.step();
+    fresh.step();
+    assert_eq!(sim.state(), fresh.state());
+}
+
 /// xorshift64*: reproducible pseudo-random numbers without a dependency.
 struct Rng(u64);
 impl Rng {

@@ -1,0 +1,138 @@
+//! The event-free step as one matrix–vector product.
+//!
+//! Most internal steps cross no transition. Such a step needs the end state Φ·x and, to prove
+//! that nothing crossed, the mode's event quantity and its rate at both ends. All of these are
+//! linear in x, so one precomputed 10×6 matrix per mode family and a constant column per mode
+//! give them in 60 multiply–adds (x[ONE] = 1 multiplies the constant column).
+
+use crate::model::{Mode, N, ONE};
+use crate::scalar::Real;
+use nalgebra::SMatrix;
+
+/// Rows of a product: the increments of the six moving states, then the event quantity q and
+/// its rate q' at the end and at the start of the step, then two zero rows that make the columns
+/// a whole number of SIMD vectors (two or four lanes), which the compiler then vectorizes fully.
+pub const ROWS: usize = 12;
+/// Moving states (all but ONE): the columns multiplied by x.
+pub const MOVING: usize = 6;
+pub const Q_END: usize = 6;
+pub const QDOT_END: usize = 7;
+pub const Q_START: usize = 8;
+pub const QDOT_START: usize = 9;
+
+const _: () = assert!(ONE == MOVING && N == MOVING + 1);
+
+/// One step's increments and event quantities: `x(h) − x(0)` in rows `..MOVING`.
+pub type Product<T> = [T; ROWS];
+
+/// The step matrices of one internal step h.
+///
+/// The event quantity of the sliding modes is the friction DOF's relative velocity v_j (m/s)
+/// and its rate (m/s²), without the slip direction σ (the caller applies it); of the stuck
+/// mode the friction force needed to stay stuck f_req (N) and its rate (N/s).
+#[derive(Clone, Debug)]
+// Aligned so that every column (a multiple of 32 bytes in f64) is too: SSE2 folds aligned loads.
+#[repr(C, align(32))]
+pub struct StepMatrices<T> {
+    /// Columns of the free/sliding family (sliding adds σF·`unit` to the constant column).
+    slip: [Product<T>; MOVING],
+    stick: [Product<T>; MOVING],
+    /// Constant column per newton of friction resisting positive slip.
+    unit: Product<T>,
+    /// Constant columns of Free, SlipPos, SlipNeg and Stick at the current F.
+    konst: [Product<T>; 4],
+}
+
+/// Columns of the step product for the flow increment `e` = Φ − I (f64, 7×7) and the event
+/// rows q = `lq`·x, q' = `ld`·x; column ONE is the constant one.
+fn columns(e: &SMatrix<f64, N, N>, lq: &[f64; N], ld: &[f64; N]) -> [[f64; ROWS]; N] {
+    let mut cols = [[0.0; ROWS]; N];
+    for (j, col) in cols.iter_mut().enumerate() {
+        for i in 0..MOVING {
+            col[i] = e[(i, j)];
+        }
+        // ℓ·x(h) = ℓ·(I + E)·x; row ONE of E is zero, so ℓ[ONE] passes through unchanged.
+        let at_end = |l: &[f64; N]| l[j] + (0..MOVING).map(|i| l[i] * e[(i, j)]).sum::<f64>();
+        col[Q_END] = at_end(lq);
+        col[QDOT_END] = at_end(ld);
+        col[Q_START] = lq[j];
+        col[QDOT_START] = ld[j];
+    }
+    cols
+}
+
+fn cast<T: Real>(col: &[f64; ROWS]) -> Product<T> {
+    col.map(T::of)
+}
+
+fn moving<T: Real>(cols: &[[f64; ROWS]; N]) -> [Product<T>; MOVING] {
+    core::array::from_fn(|j| cast(&cols[j]))
+}
+
+impl<T: Real> StepMatrices<T> {
+    /// All zero: advances nothing (storage for a model before its first configuration).
+    pub fn zero() -> Self {
+        let z = [T::zero(); ROWS];
+        StepMatrices {
+            slip: [z; MOVING],
+            stick: [z; MOVING],
+            unit: z,
+            konst: [z; 4],
+        }
+    }
+
+    /// Sets the sliding family from the free increment `e_unit` (Φ − I of the free system with a
+    /// unit friction force in its constant column), the friction DOF's velocity index `fv`, the
+    /// free system's row `a_fv` of that velocity, and its mass `fm` (kg).
+    pub fn set_slip(&mut self, e_unit: &SMatrix<f64, N, N>, fv: usize, a_fv: &[f64; N], fm: f64) {
+        let mut lq = [0.0; N];
+        lq[fv] = 1.0;
+        let mut e_free = *e_unit;
+        e_free.column_mut(ONE).fill(0.0);
+        let cols = columns(&e_free, &lq, a_fv);
+        self.slip = moving(&cols);
+        self.konst[0] = cast(&cols[ONE]);
+        // Per newton: the increments gain Φ's friction column u, and q' = a_fv·x − σF/m at both ends.
+        let u = e_unit.column(ONE);
+        let mut unit = [0.0; ROWS];
+        for i in 0..MOVING {
+            unit[i] = u[i];
+        }
+        unit[Q_END] = u[fv];
+        unit[QDOT_END] = (0..MOVING).map(|i| a_fv[i] * u[i]).sum::<f64>() - 1.0 / fm;
+        unit[QDOT_START] = -1.0 / fm;
+        self.unit = cast(&unit);
+    }
+
+    /// Sets the stuck mode from its increment `e` and the rows of f_req and its rate.
+    pub fn set_stick(&mut self, e: &SMatrix<f64, N, N>, r: &[f64; N], r_dot: &[f64; N]) {
+        let cols = columns(e, r, r_dot);
+        self.stick = moving(&cols);
+        self.konst[3] = cast(&cols[ONE]);
+    }
+
+    /// Sets the sliding modes' constant columns for the kinetic friction `f` (N).
+    pub fn set_friction(&mut self, f: T) {
+        for (k, sigma) in [(1, f), (2, -f)] {
+            self.konst[k] = core::array::from_fn(|i| self.konst[0][i] + sigma * self.unit[i]);
+        }
+    }
+
+    /// The step product of `mode` at state `x`.
+    #[inline]
+    pub fn product(&self, mode: Mode, x: &[T; N]) -> Product<T> {
+        let (cols, konst) = match mode {
+            Mode::Free => (&self.slip, &self.konst[0]),
+            Mode::SlipPos => (&self.slip, &self.konst[1]),
+            Mode::SlipNeg => (&self.slip, &self.konst[2]),
+            Mode::Stick => (&self.stick, &self.konst[3]),
+        };
+        let mut y = *konst;
+        for (col, &xj) in cols.iter().zip(x.iter()) {
+            for (yi, &c) in y.iter_mut().zip(col.iter()) {
+                *yi += c * xj;
+            }
+        }
+        y
+    }
+}
