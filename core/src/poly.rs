@@ -18,6 +18,8 @@ pub struct Poly<T: Real> {
 const SAMPLES: usize = 8;
 /// Bisection steps: enough to reach one ulp of an f64 interval from any bracket.
 const BISECTIONS: usize = 64;
+/// Newton steps before bisection takes over (quadratic convergence needs about five).
+const NEWTON_STEPS: usize = 12;
 
 impl<T: Real> Poly<T> {
     pub fn zero(n: usize) -> Self {
@@ -73,7 +75,7 @@ impl<T: Real> Poly<T> {
         for i in 1..=SAMPLES {
             let hi = if i == SAMPLES { tau } else { step * T::of(i as f64) };
             if self.below(hi) {
-                return Some(self.bisect(lo, hi, |p, t| p.eval(t) < T::zero()));
+                return Some(self.boundary(lo, hi, |v| v < T::zero()));
             }
             lo = hi;
         }
@@ -90,21 +92,64 @@ impl<T: Real> Poly<T> {
             let v_hi = self.eval(hi);
             if (v_lo < T::zero()) != (v_hi < T::zero()) {
                 let neg_at_lo = v_lo < T::zero();
-                f(self.bisect(lo, hi, |p, t| (p.eval(t) < T::zero()) != neg_at_lo));
+                f(self.boundary(lo, hi, |v| (v < T::zero()) != neg_at_lo));
             }
             lo = hi;
             v_lo = v_hi;
         }
     }
 
-    /// Bisection for the boundary between `!crossed(lo)` and `crossed(hi)`.
-    fn bisect(&self, mut lo: T, mut hi: T, crossed: impl Fn(&Self, T) -> bool) -> T {
+    /// Value and first derivative (Horner).
+    #[inline]
+    fn eval_with_slope(&self, t: T) -> (T, T) {
+        let (mut v, mut d) = (T::zero(), T::zero());
+        for k in (0..=self.n).rev() {
+            d = d * t + v;
+            v = v * t + self.c[k];
+        }
+        (v, d)
+    }
+
+    /// The boundary between `!crossed(p(lo))` and `crossed(p(hi))`, to an ulp: the smallest
+    /// point found on the crossed side. Newton steps kept inside the bracket find the root in a
+    /// few evaluations; two probes a few ulps either side then tighten the bracket, and
+    /// bisection (from wherever the bracket is) finishes it, so the answer is as sharp as
+    /// plain bisection's in a fraction of its 64 evaluations.
+    fn boundary(&self, mut lo: T, mut hi: T, crossed: impl Fn(T) -> bool) -> T {
+        let mut t = (lo + hi) * T::of(0.5);
+        for _ in 0..NEWTON_STEPS {
+            let (v, d) = self.eval_with_slope(t);
+            if crossed(v) {
+                hi = t;
+            } else {
+                lo = t;
+            }
+            let next = t - v / d;
+            let next = if next > lo && next < hi {
+                next
+            } else {
+                (lo + hi) * T::of(0.5)
+            };
+            let converged = (next - t).abs() <= T::EPS * T::of(4.0) * t.abs();
+            t = next;
+            if converged {
+                let delta = T::EPS * T::of(8.0) * t.abs();
+                let (a, b) = (t - delta, t + delta);
+                if a > lo && !crossed(self.eval(a)) {
+                    lo = a;
+                }
+                if b < hi && crossed(self.eval(b)) {
+                    hi = b;
+                }
+                break;
+            }
+        }
         for _ in 0..BISECTIONS {
             let mid = (lo + hi) * T::of(0.5);
             if mid <= lo || mid >= hi {
                 break;
             }
-            if crossed(self, mid) {
+            if crossed(self.eval(mid)) {
                 hi = mid;
             } else {
                 lo = mid;

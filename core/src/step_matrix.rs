@@ -10,9 +10,8 @@ use crate::scalar::Real;
 use nalgebra::SMatrix;
 
 /// Rows of a product: the increments of the six moving states, then the event quantity q and
-/// its rate q' at the end and at the start of the step, then two zero rows that make the columns
-/// a whole number of SIMD vectors (two or four lanes), which the compiler then vectorizes fully.
-pub const ROWS: usize = 12;
+/// its rate q' at the end and at the start of the step (an even number: whole SSE2 vectors).
+pub const ROWS: usize = 10;
 /// Moving states (all but ONE): the columns multiplied by x.
 pub const MOVING: usize = 6;
 pub const Q_END: usize = 6;
@@ -31,15 +30,15 @@ pub type Product<T> = [T; ROWS];
 /// and its rate (m/s²), without the slip direction σ (the caller applies it); of the stuck
 /// mode the friction force needed to stay stuck f_req (N) and its rate (N/s).
 #[derive(Clone, Debug)]
-// Aligned so that every column (a multiple of 32 bytes in f64) is too: SSE2 folds aligned loads.
-#[repr(C, align(32))]
+// Aligned so that every f64 column (80 bytes) is too: SSE2 folds only aligned loads.
+#[repr(C, align(16))]
 pub struct StepMatrices<T> {
-    /// Columns of the free/sliding family (sliding adds σF·`unit` to the constant column).
-    slip: [Product<T>; MOVING],
-    stick: [Product<T>; MOVING],
+    /// Columns of the free/sliding family (sliding adds σF·`unit` to the constant column),
+    /// then of the stuck mode.
+    cols: [[Product<T>; MOVING]; 2],
     /// Constant column per newton of friction resisting positive slip.
     unit: Product<T>,
-    /// Constant columns of Free, SlipPos, SlipNeg and Stick at the current F.
+    /// Constant columns of Free, SlipPos, SlipNeg and Stick (in `Mode`'s order) at the current F.
     konst: [Product<T>; 4],
 }
 
@@ -74,8 +73,7 @@ impl<T: Real> StepMatrices<T> {
     pub fn zero() -> Self {
         let z = [T::zero(); ROWS];
         StepMatrices {
-            slip: [z; MOVING],
-            stick: [z; MOVING],
+            cols: [[z; MOVING]; 2],
             unit: z,
             konst: [z; 4],
         }
@@ -90,7 +88,7 @@ impl<T: Real> StepMatrices<T> {
         let mut e_free = *e_unit;
         e_free.column_mut(ONE).fill(0.0);
         let cols = columns(&e_free, &lq, a_fv);
-        self.slip = moving(&cols);
+        self.cols[0] = moving(&cols);
         self.konst[0] = cast(&cols[ONE]);
         // Per newton: the increments gain Φ's friction column u, and q' = a_fv·x − σF/m at both ends.
         let u = e_unit.column(ONE);
@@ -107,7 +105,7 @@ impl<T: Real> StepMatrices<T> {
     /// Sets the stuck mode from its increment `e` and the rows of f_req and its rate.
     pub fn set_stick(&mut self, e: &SMatrix<f64, N, N>, r: &[f64; N], r_dot: &[f64; N]) {
         let cols = columns(e, r, r_dot);
-        self.stick = moving(&cols);
+        self.cols[1] = moving(&cols);
         self.konst[3] = cast(&cols[ONE]);
     }
 
@@ -118,15 +116,13 @@ impl<T: Real> StepMatrices<T> {
         }
     }
 
-    /// The step product of `mode` at state `x`.
-    #[inline]
+    /// The step product of `mode` at state `x`. Out of line: inlined, the compiler drops the
+    /// padding rows and then vectorizes only part of the rest (measured: more instructions).
+    #[inline(never)]
     pub fn product(&self, mode: Mode, x: &[T; N]) -> Product<T> {
-        let (cols, konst) = match mode {
-            Mode::Free => (&self.slip, &self.konst[0]),
-            Mode::SlipPos => (&self.slip, &self.konst[1]),
-            Mode::SlipNeg => (&self.slip, &self.konst[2]),
-            Mode::Stick => (&self.stick, &self.konst[3]),
-        };
+        // Indices, not a choice of references: the compiler then knows every column is aligned.
+        let cols = &self.cols[(mode == Mode::Stick) as usize];
+        let konst = &self.konst[mode as usize];
         let mut y = *konst;
         for (col, &xj) in cols.iter().zip(x.iter()) {
             for (yi, &c) in y.iter_mut().zip(col.iter()) {

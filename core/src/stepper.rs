@@ -121,13 +121,13 @@ fn greater<T: Real>(a: T, b: T) -> T {
 /// most half a radian of the fastest mode, so the quartic remainder is far smaller).
 #[inline(always)]
 fn may_reach_zero<T: Real>(g0: T, d0: T, g1: T, d1: T, tau: T) -> bool {
-    if g1 <= T::zero() || g0 < T::zero() {
-        return true;
-    }
-    let slopes = (d0.abs() + d1.abs()) * tau;
     // The Hermite basis functions of the slopes are at most 4/27 in magnitude, so the cubic
-    // stays above min(g0, g1) − 0.15·(|m0| + |m1|): the common case needs no sampling.
-    lesser(g0, g1) - slopes * T::of(0.15) <= slopes * T::of(0.02) && cubic_reaches_margin(g0, d0 * tau, g1, d1 * tau)
+    // stays above min(g0, g1) − 0.15·(|m0| + |m1|), and its margin is 0.02·(|m0| + |m1|): the
+    // common case needs no sampling. (An end at or below zero fails this test too.)
+    if lesser(g0, g1) > (d0.abs() + d1.abs()) * tau * T::of(0.17) {
+        return false;
+    }
+    g1 <= T::zero() || g0 < T::zero() || cubic_reaches_margin(g0, d0 * tau, g1, d1 * tau)
 }
 
 /// Samples the Hermite cubic with end values g0, g1 and scaled slopes m0, m1 for a value within
@@ -326,17 +326,12 @@ impl<T: Real> Simulator<T> {
     pub fn step(&mut self) {
         // Nothing to validate for the pulse or an input held since the last step.
         let held = self.model.params.excitation == Excitation::VersedSine || self.s.x[HS] == T::zero();
-        if !(held && self.try_quiet_step(self.model.step)) {
-            self.step_by_segments();
+        if !held {
+            let a = self.s.x[HC];
+            let _ = self.advance(self.model.step, a, a);
+        } else if !self.try_quiet_step(self.model.step) {
+            let _ = self.advance_by_segments(self.model.step, false);
         }
-    }
-
-    /// [`Simulator::step`] when it is not one quiet internal step (kept out of line so that
-    /// the quiet step stays small).
-    #[inline(never)]
-    fn step_by_segments(&mut self) {
-        let a = self.s.x[HC];
-        let _ = self.advance(self.model.step, a, a);
     }
 
     /// The common case: a call of exactly one internal step `dt` (s) that provably crosses
@@ -403,6 +398,13 @@ impl<T: Real> Simulator<T> {
                 event: None,
             });
         }
+        Ok(self.advance_by_segments(dt, stop_at_event))
+    }
+
+    /// Advances a validated `dt` (s) internal step by internal step, each by a quiet step or by
+    /// segments that end at transitions (kept out of line so that the quiet path stays small).
+    #[inline(never)]
+    fn advance_by_segments(&mut self, dt: T, stop_at_event: bool) -> Advance<T> {
         let (t0, lost0) = (self.s.t, self.s.t_lost);
         let tiny = T::EPS * T::of(64.0);
         let h = self.model.h;
@@ -446,18 +448,18 @@ impl<T: Real> Simulator<T> {
             if let (true, Some(e)) = (stop_at_event, event) {
                 (self.s.t, self.s.t_lost) = (t0, lost0);
                 self.add_time(done);
-                return Ok(Advance {
+                return Advance {
                     advanced: done,
                     event: Some(e),
-                });
+                };
             }
         }
         (self.s.t, self.s.t_lost) = (t0, lost0);
         self.add_time(dt);
-        Ok(Advance {
+        Advance {
             advanced: dt,
             event: None,
-        })
+        }
     }
 
     /// Does a pulse end `to_end` (s) away fall within a segment of `tau` (s)? Within rounding of
