@@ -10,6 +10,8 @@ pub type Mat7 = SMatrix<f64, 7, 7>;
 /// is below 0.5^19/19! ≈ 2e-23, far under double precision.
 const SCALED_NORM: f64 = 0.5;
 const DEGREE: usize = 18;
+/// Largest first omitted Taylor term, relative (2^-56: an eighth of an f64 ulp).
+const TRUNCATION: f64 = 1.0 / (1u64 << 56) as f64;
 
 fn norm1(a: &Mat7) -> f64 {
     (0..7)
@@ -39,10 +41,18 @@ pub fn expm_minus_identity(a: &Mat7) -> Option<Mat7> {
             return None;
         }
     }
+    // The lowest degree whose first omitted term θ^(m+1)/(m+1)! (θ = ‖A/2^s‖₁) is below 2^-56:
+    // short steps need about 11 instead of 18 (each degree is one 7×7 product).
+    let mut degree = 1;
+    let mut omitted = norm * norm / 2.0;
+    while degree < DEGREE && omitted > TRUNCATION {
+        degree += 1;
+        omitted *= norm / (degree + 1) as f64;
+    }
     // E = A (I + A/2 (I + A/3 (… (I + A/n)))) − I  =  A·P with P = I + A/2·(…)
     let mut p = Mat7::identity();
     let mut t = Mat7::zeros();
-    for k in (2..=DEGREE).rev() {
+    for k in (2..=degree).rev() {
         scaled.mul_to(&p, &mut t);
         t /= k as f64;
         p.copy_from(&t);

@@ -20,7 +20,8 @@
 //! assert!((peak - 0.9936).abs() < 1e-3);
 //! ```
 #![no_std]
-#![forbid(unsafe_code)]
+// Unsafe only in `step_matrix`: the run-time AVX dispatch (XGETBV and the AVX call).
+#![deny(unsafe_code)]
 // `!(x <= limit)` is deliberate: it also rejects NaN. Coefficient loops index parallel arrays.
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
 
@@ -30,6 +31,7 @@ pub mod outputs;
 pub mod params;
 mod poly;
 pub mod scalar;
+#[allow(unsafe_code)]
 pub mod step_matrix;
 pub mod stepper;
 

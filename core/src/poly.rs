@@ -30,17 +30,16 @@ impl<T: Real> Poly<T> {
         }
     }
 
-    /// Value and the sum of the terms' magnitudes (the scale of its rounding error).
+    /// The sum of the terms' magnitudes at `t` (the scale of the value's rounding error).
     #[inline]
-    pub fn eval_with_scale(&self, t: T) -> (T, T) {
-        let mut v = T::zero();
-        let mut s = T::zero();
+    fn scale(&self, t: T) -> T {
         let at = t.abs();
+        let mut s = T::zero();
         for k in (0..=self.n).rev() {
-            v = v * t + self.c[k];
-            s = s * at + self.c[k].abs().max(self.mag[k]);
+            let (c, m) = (self.c[k].abs(), self.mag[k]);
+            s = s * at + if c > m { c } else { m };
         }
-        (v, s)
+        s
     }
 
     #[inline]
@@ -64,8 +63,9 @@ impl<T: Real> Poly<T> {
     /// A value is "below zero" only beyond its own rounding error, so that a touch of zero
     /// (a double root) does not invent a crossing.
     fn below(&self, t: T) -> bool {
-        let (v, s) = self.eval_with_scale(t);
-        v < -(T::EPS * T::of(32.0) * s)
+        let v = self.eval(t);
+        // The scale only matters for a negative value (the rare case).
+        v < T::zero() && v < -(T::EPS * T::of(32.0) * self.scale(t))
     }
 
     /// The first τ in (0, tau] where the polynomial, non-negative at 0, falls below zero.

@@ -116,10 +116,35 @@ impl<T: Real> StepMatrices<T> {
         }
     }
 
-    /// The step product of `mode` at state `x`. Out of line: inlined, the compiler drops the
-    /// padding rows and then vectorizes only part of the rest (measured: more instructions).
-    #[inline(never)]
+    /// The step product of `mode` at state `x`: by 256-bit vectors where the CPU has AVX,
+    /// else by SSE2's 128-bit ones. Both do the same IEEE multiplies and adds in the same order
+    /// (no fused multiply–add), so the results are identical bit for bit.
+    #[inline]
     pub fn product(&self, mode: Mode, x: &[T; N]) -> Product<T> {
+        #[cfg(target_arch = "x86_64")]
+        if avx::available() {
+            // SAFETY: CPUID and XGETBV say the CPU and the OS support AVX.
+            return unsafe { self.product_avx(mode, x) };
+        }
+        self.product_portable(mode, x)
+    }
+
+    /// Out of line: inlined, the compiler drops the padding rows and then vectorizes only part
+    /// of the rest (measured: more instructions).
+    #[inline(never)]
+    fn product_portable(&self, mode: Mode, x: &[T; N]) -> Product<T> {
+        self.product_body(mode, x)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    #[inline(never)]
+    unsafe fn product_avx(&self, mode: Mode, x: &[T; N]) -> Product<T> {
+        self.product_body(mode, x)
+    }
+
+    #[inline(always)]
+    fn product_body(&self, mode: Mode, x: &[T; N]) -> Product<T> {
         // Indices, not a choice of references: the compiler then knows every column is aligned.
         let cols = &self.cols[(mode == Mode::Stick) as usize];
         let konst = &self.konst[mode as usize];
@@ -130,5 +155,73 @@ impl<T: Real> StepMatrices<T> {
             }
         }
         y
+    }
+}
+
+/// Run-time detection of AVX (the core is `no_std`: no `is_x86_feature_detected!`).
+/// Read once; a relaxed atomic suffices since every thread computes the same answer.
+#[cfg(target_arch = "x86_64")]
+mod avx {
+    use core::sync::atomic::{AtomicU8, Ordering::Relaxed};
+
+    /// 0 not yet known, 1 absent, 2 present.
+    static STATE: AtomicU8 = AtomicU8::new(0);
+
+    #[inline]
+    pub fn available() -> bool {
+        match STATE.load(Relaxed) {
+            2 => true,
+            1 => false,
+            _ => {
+                let yes = detect();
+                STATE.store(1 + yes as u8, Relaxed);
+                yes
+            }
+        }
+    }
+
+    /// CPUID.1:ECX has AVX and OSXSAVE, and XCR0 says the OS saves the XMM and YMM registers.
+    #[cold]
+    fn detect() -> bool {
+        const OSXSAVE_AND_AVX: u32 = (1 << 27) | (1 << 28);
+        let leaf1 = core::arch::x86_64::__cpuid(1);
+        // SAFETY: OSXSAVE set means the OS enabled XGETBV.
+        leaf1.ecx & OSXSAVE_AND_AVX == OSXSAVE_AND_AVX && unsafe { xcr0() } & 0b110 == 0b110
+    }
+
+    #[target_feature(enable = "xsave")]
+    unsafe fn xcr0() -> u64 {
+        core::arch::x86_64::_xgetbv(0)
+    }
+}
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use super::*;
+    use crate::{Params, Simulator};
+
+    /// The AVX and the SSE2 product agree bit for bit over whole runs (if this CPU has AVX).
+    #[test]
+    fn avx_product_equals_the_portable_one() {
+        if !avx::available() {
+            return;
+        }
+        let mut p = Params::default();
+        p.set("F", 0.5).unwrap();
+        let tp = p.effective_pulse_duration();
+        let mut sim = Simulator::<f64>::new(&p, tp / 300.0).unwrap();
+        for _ in 0..2000 {
+            sim.step();
+            let x = sim.state().x;
+            let steps = sim.step_matrices();
+            for mode in [Mode::Free, Mode::SlipPos, Mode::SlipNeg, Mode::Stick] {
+                // SAFETY: AVX is available (checked above).
+                let fast = unsafe { steps.product_avx(mode, &x) };
+                assert_eq!(
+                    fast.map(f64::to_bits),
+                    steps.product_portable(mode, &x).map(f64::to_bits)
+                );
+            }
+        }
     }
 }

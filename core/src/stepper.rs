@@ -211,6 +211,11 @@ impl<T: Real> Simulator<T> {
         self.reconsider_stick();
     }
 
+    #[cfg(test)]
+    pub(crate) fn step_matrices(&self) -> &crate::step_matrix::StepMatrices<T> {
+        &self.model.steps
+    }
+
     pub fn params(&self) -> &Params {
         &self.model.params
     }
@@ -623,9 +628,10 @@ impl<T: Real> Simulator<T> {
         }
         let row = |e: &Vector<T>, konst: T| {
             let mut p = Poly::zero(n);
+            let e_abs = e.abs();
             for k in 0..=n {
                 p.c[k] = dot(e, &u[k]);
-                p.mag[k] = e.abs().dot(&u[k].abs());
+                p.mag[k] = e_abs.dot(&u[k].abs());
             }
             p.c[0] += konst;
             p.mag[0] += konst.abs();
@@ -690,8 +696,14 @@ impl<T: Real> Simulator<T> {
                     Some(minus) => u[k][quantity.0] - u[k][minus],
                 };
             }
-            p.derivative_into(&mut d);
             let peak = &mut peaks[*i];
+            // Σ|c_k|·t^k bounds |p| on [0, t_stop]: below the running peak, no extremum can
+            // matter (enlarged by far more than its rounding, so rounding never skips one).
+            let bound = (0..=n).rev().fold(T::zero(), |acc, k| acc * t_stop + p.c[k].abs());
+            if bound * (T::one() + T::EPS * T::of(64.0)) < *peak {
+                continue;
+            }
+            p.derivative_into(&mut d);
             d.for_each_sign_change(t_stop, |r| *peak = peak.max(p.eval(r).abs()));
         }
         self.s.peak = peaks;
