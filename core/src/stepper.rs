@@ -601,6 +601,8 @@ impl<T: Real> Simulator<T> {
 
     /// The step by the Taylor series of the exact flow: locates the first transition and the
     /// extrema of |x1|, |x2| inside it.
+    // Out of line: its frame (19 state vectors, two polynomials) stays off the quiet path's stack.
+    #[inline(never)]
     fn taylor_segment(&mut self, x: &Vector<T>, tau: T, watch: bool) -> (T, Option<Event<T>>) {
         let a = self.model.a(self.s.mode);
         let mut u = [Vector::<T>::zeros(); crate::scalar::MAX_TAYLOR_TERMS + 1];

@@ -665,23 +665,9 @@ fn paper_cases_equal_fmi2_and_native_and_early_return_finds_every_transition() {
             "{}: early-return rows differ from the native early-return loop by {de:e}",
             c.id
         );
-        // And as the core stepped straight through, except where a step ends exactly on the
-        // pulse end after an early return: the resumed step lands within rounding before
-        // T_p, where the base acceleration jumps to 0 (the left limit is reported).
-        let tp = p.effective_pulse_duration();
-        let a_base = OUTPUTS.iter().position(|o| o.name == "a_base").unwrap() + 1;
-        let mask = |r: &[Vec<f64>]| -> Vec<Vec<f64>> {
-            r.iter()
-                .map(|row| {
-                    let mut row = row.clone();
-                    if (row[0] - tp).abs() <= 1e-9 * tp {
-                        row[a_base] = 0.0;
-                    }
-                    row
-                })
-                .collect()
-        };
-        let dp = max_rel_diff(&mask(&rows), &mask(&native_rows));
+        // And as the core stepped straight through (a step that ends within rounding of T_p
+        // after an early return ends the pulse too, so even a_base agrees there).
+        let dp = max_rel_diff(&rows, &native_rows);
         assert!(dp <= TOL, "{}: early-return rows differ from native by {dp:e}", c.id);
         worst.3 = worst.3.max(de).max(dp);
         n_events += ev.len();

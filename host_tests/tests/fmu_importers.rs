@@ -322,22 +322,6 @@ fn split_early(rows: &[Vec<f64>], times: &[f64]) -> (Vec<Vec<f64>>, Vec<f64>) {
     (grid_rows, extra)
 }
 
-/// The base acceleration at the pulse end T_p zeroed: after an early return the step ending
-/// on T_p lands within rounding before it, where the versed-sine's acceleration jumps to 0.
-fn mask_pulse_end(rows: &[Vec<f64>], p: &Params) -> Vec<Vec<f64>> {
-    let tp = p.effective_pulse_duration();
-    let a_base = isolator_core::OUTPUTS.iter().position(|o| o.name == "a_base").unwrap() + 1;
-    rows.iter()
-        .map(|r| {
-            let mut r = r.clone();
-            if (r[0] - tp).abs() <= 1e-9 * tp {
-                r[a_base] = 0.0;
-            }
-            r
-        })
-        .collect()
-}
-
 #[test]
 fn fmpy_validates_and_runs_the_fmi3_fmu_like_fmi2_and_native_with_and_without_early_return() {
     let dir = tempfile::tempdir().unwrap();
@@ -400,10 +384,7 @@ fn fmpy_validates_and_runs_the_fmi3_fmu_like_fmi2_and_native_with_and_without_ea
             );
             worst_event = worst_event.max((a - b).abs());
         }
-        let dn = max_rel_diff(&rows, &native_rows).max(max_rel_diff(
-            &mask_pulse_end(&rows, &j.params),
-            &mask_pulse_end(&native_of(j), &j.params),
-        ));
+        let dn = max_rel_diff(&rows, &native_rows).max(max_rel_diff(&rows, &native_of(j)));
         eprintln!(
             "fmpy3 {:<22} {} early returns, rows vs native {dn:.2e}",
             j.id,
