@@ -828,22 +828,27 @@ impl<T: Real> Simulator<T> {
         }
     }
 
-    /// Every output at the current time.
-    pub fn outputs(&self) -> Outputs<T> {
-        let m = &self.model;
-        let x = Vector::from(self.s.x);
-        let (xb, vb, ab) = match m.params.excitation {
+    /// Base displacement (m), velocity (m/s) and acceleration (m/s²) now.
+    #[inline]
+    fn base(&self) -> (T, T, T) {
+        let (m, x) = (&self.model, &self.s.x);
+        match m.params.excitation {
             Excitation::VersedSine if self.s.pulse_active => {
                 (m.half_u * (T::one() - x[HC]), m.half_u * m.omega * x[HS], m.amp * x[HC])
             }
             Excitation::VersedSine => (T::zero(), T::zero(), T::zero()),
             Excitation::External => (self.s.ub, self.s.vb, x[HC]),
-        };
-        let accel = |v: usize| m.rate(self.s.mode, v, &x) + ab;
-        let friction = match self.s.mode {
+        }
+    }
+
+    /// Friction force on the friction mass now, N.
+    #[inline]
+    fn friction_force(&self) -> T {
+        let (m, x) = (&self.model, &self.s.x);
+        match self.s.mode {
             Mode::SlipPos => -m.f_kin,
             Mode::SlipNeg => m.f_kin,
-            Mode::Stick => -dot(&m.r_stick, &x),
+            Mode::Stick => -dot(&m.r_stick, &Vector::from(*x)),
             Mode::Free if m.params.friction_law != FrictionLaw::Coulomb => {
                 let arg = T::of(m.params.smoothing) * x[m.fv];
                 -m.f_kin
@@ -854,18 +859,41 @@ impl<T: Real> Simulator<T> {
                     }
             }
             Mode::Free => T::zero(),
-        };
-        let (mut a1, mut a2) = (accel(V1), accel(V2));
-        let two = m.params.dofs() == 2;
-        if self.model.params.friction_law != FrictionLaw::Coulomb {
-            // The mode matrix holds no friction for the smoothed laws: add it.
-            let fa = friction / m.fm;
-            if two {
-                a2 += fa;
-            } else {
-                a1 += fa;
-            }
         }
+    }
+
+    /// Absolute acceleration (m/s²) of the DOF whose velocity is state `v`, given the base
+    /// acceleration `ab` and the friction force.
+    #[inline]
+    fn acceleration(&self, v: usize, ab: T, friction: T) -> T {
+        let m = &self.model;
+        let a = m.rate(self.s.mode, v, &Vector::from(self.s.x)) + ab;
+        // The mode matrix holds no friction for the smoothed laws: add it.
+        if m.params.friction_law != FrictionLaw::Coulomb && v == m.fv {
+            a + friction / m.fm
+        } else {
+            a
+        }
+    }
+
+    /// Absolute acceleration of mass 1 now, m/s²: `outputs().a1` (bit for bit) without the
+    /// other outputs (a sweep needs it after every step).
+    pub fn a1(&self) -> T {
+        let friction = if self.model.params.friction_law != FrictionLaw::Coulomb && self.model.fv == V1 {
+            self.friction_force()
+        } else {
+            T::zero()
+        };
+        self.acceleration(V1, self.base().2, friction)
+    }
+
+    /// Every output at the current time.
+    pub fn outputs(&self) -> Outputs<T> {
+        let m = &self.model;
+        let x = &self.s.x;
+        let ((xb, vb, ab), friction) = (self.base(), self.friction_force());
+        let two = m.params.dofs() == 2;
+        let (a1, a2) = (self.acceleration(V1, ab, friction), self.acceleration(V2, ab, friction));
         let zero = T::zero();
         Outputs {
             x_base: xb,

@@ -171,3 +171,24 @@ fn any_step_sequence_gives_the_same_trajectory() {
         }
     }
 }
+
+#[test]
+fn a1_alone_equals_the_a1_output_bit_for_bit() {
+    for (conf, law) in [(1.0, 0.0), (2.0, 0.0), (1.0, 1.0), (2.0, 2.0)] {
+        let mut p = Params::default();
+        p.set("configuration", conf).unwrap();
+        p.set("friction_law", law).unwrap();
+        p.set("F", 0.8).unwrap();
+        let tp = p.effective_pulse_duration();
+        let mut sim = Simulator::<f64>::new(&p, tp / 200.0).unwrap();
+        for _ in 0..400 {
+            assert_eq!(
+                sim.a1().to_bits(),
+                sim.outputs().a1.to_bits(),
+                "{conf} {law} {:?}",
+                sim.mode()
+            );
+            sim.step();
+        }
+    }
+}
