@@ -20,25 +20,32 @@ fn norm1(a: &Mat7) -> f64 {
 }
 
 /// `exp(A) − I`, or `None` if `A` is not finite or too large to exponentiate.
+pub fn expm_minus_identity(a: &Mat7) -> Option<Mat7> {
+    let mut m = *a;
+    let mut work = [Mat7::zeros(); 2];
+    expm_minus_identity_in_place(&mut m, &mut work).then_some(m)
+}
+
+/// `exp(A) − I` in place: `m` holds A on entry and, if true is returned, exp(A) − I on exit
+/// (false: A is not finite or too large to exponentiate; `m` is then scratch).
 ///
-/// Scaling and squaring with a Taylor kernel evaluated by Horner's rule: three 7×7 matrices of
-/// working memory (the firmware runs this with a few KiB of stack), and the result minus the
+/// Scaling and squaring with a Taylor kernel evaluated by Horner's rule in `m` and the two
+/// matrices of `work` (the firmware runs this within a 4 KiB stack), and the result minus the
 /// identity directly, so its small entries keep full relative precision. Squaring uses
 /// (I + E)² − I = E·(2I + E) = 2E + E².
-pub fn expm_minus_identity(a: &Mat7) -> Option<Mat7> {
-    if !a.iter().all(|x| x.is_finite()) {
-        return None;
+pub fn expm_minus_identity_in_place(m: &mut Mat7, work: &mut [Mat7; 2]) -> bool {
+    if !m.iter().all(|x| x.is_finite()) {
+        return false;
     }
-    let mut scaled = *a;
     let mut squarings = 0;
-    let mut norm = norm1(a);
+    let mut norm = norm1(m);
     while norm > SCALED_NORM {
         // Halving is exact: no libm::exp2 (and its table) needed.
-        scaled *= 0.5;
+        *m *= 0.5;
         norm *= 0.5;
         squarings += 1;
         if squarings > 1100 {
-            return None;
+            return false;
         }
     }
     // The lowest degree whose first omitted term θ^(m+1)/(m+1)! (θ = ‖A/2^s‖₁) is below 2^-56:
@@ -50,24 +57,24 @@ pub fn expm_minus_identity(a: &Mat7) -> Option<Mat7> {
         omitted *= norm / (degree + 1) as f64;
     }
     // E = A (I + A/2 (I + A/3 (… (I + A/n)))) − I  =  A·P with P = I + A/2·(…)
-    let mut p = Mat7::identity();
-    let mut t = Mat7::zeros();
+    let [p, t] = work;
+    p.fill_with_identity();
     for k in (2..=degree).rev() {
-        scaled.mul_to(&p, &mut t);
-        t /= k as f64;
-        p.copy_from(&t);
+        m.mul_to(p, t);
+        *t /= k as f64;
+        p.copy_from(t);
         for i in 0..7 {
             p[(i, i)] += 1.0;
         }
     }
-    let mut e = Mat7::zeros();
-    scaled.mul_to(&p, &mut e);
+    m.mul_to(p, t);
     for _ in 0..squarings {
-        e.mul_to(&e, &mut t);
-        e *= 2.0;
-        e += &t;
+        t.mul_to(t, p);
+        *t *= 2.0;
+        *t += &*p;
     }
-    e.iter().all(|x| x.is_finite()).then_some(e)
+    m.copy_from(t);
+    m.iter().all(|x| x.is_finite())
 }
 
 /// `exp(A)`, or `None` if `A` is not finite.

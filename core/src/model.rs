@@ -5,11 +5,11 @@
 //! 1 that carries the friction force. Between transitions x' = A_mode x, so one step is
 //! x(t+h) = Φ_mode x(t) with Φ_mode = exp(A_mode h), computed once per parameter set.
 
-use crate::expm::expm_minus_identity;
+use crate::expm::expm_minus_identity_in_place;
 use crate::params::{Configuration, Excitation, FrictionLaw, ParamError, Params};
 use crate::scalar::Real;
 use crate::step_matrix::StepMatrices;
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{ArrayStorage, SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
 pub const N: usize = 7;
@@ -92,46 +92,40 @@ pub struct Model<T: Real> {
     pub modes: bool,
 }
 
-fn cast<T: Real>(m: &SMatrix<f64, N, N>) -> Matrix<T> {
-    m.map(T::of)
-}
-
 impl<T: Real> Model<T> {
     /// Validates `params` and precomputes the flows for an internal step no longer than
     /// `h_max` (s) nor the automatic bound.
     pub fn new(params: &Params, h_max: f64) -> Result<Self, ParamError> {
-        let mut m = Self::blank();
+        let mut m = Self::BLANK;
         m.configure(params, h_max).map(|_| m)
     }
 
     /// A model that advances nothing: zero rates, and no call may advance it
-    /// (`longest_call` = 0). Storage to [`Model::configure`] in place.
-    pub fn blank() -> Self {
-        let zero = T::zero();
-        Model {
-            params: Params::default(),
-            fz: Z2,
-            fv: V2,
-            fm: T::one(),
-            f_kin: zero,
-            f_static: zero,
-            tp: zero,
-            half_u: zero,
-            omega: zero,
-            amp: zero,
-            step: zero,
-            h: zero,
-            longest_call: zero,
-            rho: 0.0,
-            a_free: Matrix::zeros(),
-            a_stick: Matrix::zeros(),
-            a_slip_col: Vector::zeros(),
-            steps: StepMatrices::zero(),
-            r_stick: Vector::zeros(),
-            r_stick_dot: Vector::zeros(),
-            modes: false,
-        }
-    }
+    /// (`longest_call` = 0), with [`Params::BLANK`]. Storage to [`Model::configure`] in place; a
+    /// constant, so that a static can be initialised from it without a copy on the stack.
+    pub const BLANK: Self = Model {
+        params: Params::BLANK,
+        fz: Z2,
+        fv: V2,
+        fm: T::ONE,
+        f_kin: T::ZERO,
+        f_static: T::ZERO,
+        tp: T::ZERO,
+        half_u: T::ZERO,
+        omega: T::ZERO,
+        amp: T::ZERO,
+        step: T::ZERO,
+        h: T::ZERO,
+        longest_call: T::ZERO,
+        rho: 0.0,
+        a_free: Matrix::from_array_storage(ArrayStorage([[T::ZERO; N]; N])),
+        a_stick: Matrix::from_array_storage(ArrayStorage([[T::ZERO; N]; N])),
+        a_slip_col: Vector::from_array_storage(ArrayStorage([[T::ZERO; N]; 1])),
+        steps: StepMatrices::ZERO,
+        r_stick: Vector::from_array_storage(ArrayStorage([[T::ZERO; N]; 1])),
+        r_stick_dot: Vector::from_array_storage(ArrayStorage([[T::ZERO; N]; 1])),
+        modes: false,
+    };
 
     /// [`Model::new`] in place (no model-sized temporaries: the firmware's stack). On error
     /// the model is unchanged.
@@ -181,15 +175,15 @@ impl<T: Real> Model<T> {
             a[(HC, HS)] = 1.0;
         }
 
-        // Stick: the friction DOF's velocity and acceleration are held at zero.
-        let mut a_stick = a;
-        a_stick.row_mut(fv).fill(0.0);
-        a_stick.row_mut(fz).fill(0.0);
+        // Stick: the friction DOF's velocity and acceleration are held at zero (the free
+        // matrix with rows fz, fv zeroed; built where needed, not kept: the firmware's stack).
+        let held = |i: usize| i == fz || i == fv;
         // f_req = m·(free acceleration of the friction DOF): its row of `a` times m.
         let a_fv: [f64; N] = core::array::from_fn(|j| a[(fv, j)]);
         let mut r_stick: [f64; N] = a_fv.map(|v| v * fm);
         r_stick[fv] = 0.0; // v_j = 0 while stuck
-        let r_stick_dot: [f64; N] = core::array::from_fn(|j| (0..N).map(|i| r_stick[i] * a_stick[(i, j)]).sum());
+        let r_stick_dot: [f64; N] =
+            core::array::from_fn(|j| (0..N).map(|i| if held(i) { 0.0 } else { r_stick[i] * a[(i, j)] }).sum());
 
         // Internal step: half a radian of the fastest rate, so that event checks by Hermite
         // cubics and the Taylor series of the flow are both reliable.
@@ -216,10 +210,20 @@ impl<T: Real> Model<T> {
         // Unit friction (+1 N resisting positive slip) in the constant column: one exponential
         // gives the free flow (the other columns) and the friction column together.
         let bad = ParamError::BadStep { value: h };
-        let mut a_unit = a;
-        a_unit[(fv, ONE)] = -1.0 / fm;
-        let e_unit = expm_minus_identity(&(a_unit * h)).ok_or(bad)?;
-        let e_stick = expm_minus_identity(&(a_stick * h)).ok_or(bad)?;
+        let mut work = [SMatrix::<f64, N, N>::zeros(); 2];
+        let mut e_unit = a;
+        e_unit[(fv, ONE)] = -1.0 / fm;
+        e_unit *= h;
+        let mut e_stick = a;
+        for i in (0..N).filter(|&i| held(i)) {
+            e_stick.row_mut(i).fill(0.0);
+        }
+        e_stick *= h;
+        if !(expm_minus_identity_in_place(&mut e_unit, &mut work)
+            && expm_minus_identity_in_place(&mut e_stick, &mut work))
+        {
+            return Err(bad);
+        }
 
         // Validated and computed: from here on nothing fails.
         self.steps.set_slip(&e_unit, fv, &a_fv, fm);
@@ -234,8 +238,12 @@ impl<T: Real> Model<T> {
         self.h = T::of(h);
         self.longest_call = T::of(h * crate::stepper::MAX_INTERNAL_STEPS_PER_CALL);
         self.rho = rho;
-        self.a_free = cast(&a);
-        self.a_stick = cast(&a_stick);
+        for ((free, stick), &v) in self.a_free.iter_mut().zip(self.a_stick.iter_mut()).zip(a.iter()) {
+            (*free, *stick) = (T::of(v), T::of(v));
+        }
+        for i in (0..N).filter(|&i| held(i)) {
+            self.a_stick.row_mut(i).fill(T::zero());
+        }
         self.a_slip_col = Vector::zeros();
         self.a_slip_col[fv] = T::of(-1.0 / fm);
         self.r_stick = Vector::from(r_stick.map(T::of));

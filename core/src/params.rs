@@ -66,25 +66,30 @@ pub struct Params {
     pub max_internal_step: f64,
 }
 
+impl Params {
+    /// All zero (not valid): what an unconfigured simulator reports; defaults start from it.
+    pub const BLANK: Params = Params {
+        configuration: Configuration::TwoDof,
+        m1: 0.0,
+        m2: 0.0,
+        k1: 0.0,
+        k2: 0.0,
+        c1: 0.0,
+        c2: 0.0,
+        F: 0.0,
+        static_friction_ratio: 0.0,
+        friction_law: FrictionLaw::Coulomb,
+        smoothing: 0.0,
+        excitation: Excitation::VersedSine,
+        pulse_amplitude: 0.0,
+        pulse_duration: 0.0,
+        max_internal_step: 0.0,
+    };
+}
+
 impl Default for Params {
     fn default() -> Self {
-        let mut p = Params {
-            configuration: Configuration::TwoDof,
-            m1: 0.0,
-            m2: 0.0,
-            k1: 0.0,
-            k2: 0.0,
-            c1: 0.0,
-            c2: 0.0,
-            F: 0.0,
-            static_friction_ratio: 0.0,
-            friction_law: FrictionLaw::Coulomb,
-            smoothing: 0.0,
-            excitation: Excitation::VersedSine,
-            pulse_amplitude: 0.0,
-            pulse_duration: 0.0,
-            max_internal_step: 0.0,
-        };
+        let mut p = Params::BLANK;
         for (i, info) in PARAMETERS.iter().enumerate() {
             // Defaults come from the table, so they cannot disagree with it.
             let _ = p.set_index(i, info.default);

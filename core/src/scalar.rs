@@ -11,6 +11,9 @@ pub trait Real: RealField + Copy + Default + core::fmt::Debug + 'static {
     const TAYLOR_TERMS: usize;
     /// Machine epsilon.
     const EPS: Self;
+    /// 0 and 1 for constant expressions (`T::zero()` is not `const`).
+    const ZERO: Self;
+    const ONE: Self;
     /// Name used by the firmware's Hello message and the CLI.
     const NAME: &'static str;
     fn of(x: f64) -> Self;
@@ -21,6 +24,8 @@ pub trait Real: RealField + Copy + Default + core::fmt::Debug + 'static {
 impl Real for f64 {
     const TAYLOR_TERMS: usize = 18;
     const EPS: Self = f64::EPSILON;
+    const ZERO: Self = 0.0;
+    const ONE: Self = 1.0;
     const NAME: &'static str = "f64";
     #[inline]
     fn of(x: f64) -> Self {
@@ -39,6 +44,8 @@ impl Real for f64 {
 impl Real for f32 {
     const TAYLOR_TERMS: usize = 10;
     const EPS: Self = f32::EPSILON;
+    const ZERO: Self = 0.0;
+    const ONE: Self = 1.0;
     const NAME: &'static str = "f32";
     #[inline]
     fn of(x: f64) -> Self {

@@ -42,42 +42,41 @@ pub struct StepMatrices<T> {
     konst: [Product<T>; 4],
 }
 
-/// Columns of the step product for the flow increment `e` = Φ − I (f64, 7×7) and the event
-/// rows q = `lq`·x, q' = `ld`·x; column ONE is the constant one.
-fn columns(e: &SMatrix<f64, N, N>, lq: &[f64; N], ld: &[f64; N]) -> [[f64; ROWS]; N] {
-    let mut cols = [[0.0; ROWS]; N];
-    for (j, col) in cols.iter_mut().enumerate() {
-        for i in 0..MOVING {
-            col[i] = e[(i, j)];
+/// Writes the step product's columns for the flow increment `e` = Φ − I (f64, 7×7; its constant
+/// column read as zero unless `with_konst`) and the event rows q = `lq`·x, q' = `ld`·x: the
+/// moving states' columns into `cols`, the constant one into `konst`. Column by column, so that
+/// no f64 copy of the whole is made (the firmware's stack).
+fn write_columns<T: Real>(
+    e: &SMatrix<f64, N, N>,
+    with_konst: bool,
+    lq: &[f64; N],
+    ld: &[f64; N],
+    cols: &mut [Product<T>; MOVING],
+    konst: &mut Product<T>,
+) {
+    for j in 0..N {
+        let e_ij = |i: usize| if j == ONE && !with_konst { 0.0 } else { e[(i, j)] };
+        let mut col = [0.0; ROWS];
+        for (i, c) in col.iter_mut().enumerate().take(MOVING) {
+            *c = e_ij(i);
         }
         // ℓ·x(h) = ℓ·(I + E)·x; row ONE of E is zero, so ℓ[ONE] passes through unchanged.
-        let at_end = |l: &[f64; N]| l[j] + (0..MOVING).map(|i| l[i] * e[(i, j)]).sum::<f64>();
+        let at_end = |l: &[f64; N]| l[j] + (0..MOVING).map(|i| l[i] * e_ij(i)).sum::<f64>();
         col[Q_END] = at_end(lq);
         col[QDOT_END] = at_end(ld);
         col[Q_START] = lq[j];
         col[QDOT_START] = ld[j];
+        *cols.get_mut(j).unwrap_or(konst) = col.map(T::of);
     }
-    cols
-}
-
-fn cast<T: Real>(col: &[f64; ROWS]) -> Product<T> {
-    col.map(T::of)
-}
-
-fn moving<T: Real>(cols: &[[f64; ROWS]; N]) -> [Product<T>; MOVING] {
-    core::array::from_fn(|j| cast(&cols[j]))
 }
 
 impl<T: Real> StepMatrices<T> {
     /// All zero: advances nothing (storage for a model before its first configuration).
-    pub fn zero() -> Self {
-        let z = [T::zero(); ROWS];
-        StepMatrices {
-            cols: [[z; MOVING]; 2],
-            unit: z,
-            konst: [z; 4],
-        }
-    }
+    pub const ZERO: Self = StepMatrices {
+        cols: [[[T::ZERO; ROWS]; MOVING]; 2],
+        unit: [T::ZERO; ROWS],
+        konst: [[T::ZERO; ROWS]; 4],
+    };
 
     /// Sets the sliding family from the free increment `e_unit` (Φ − I of the free system with a
     /// unit friction force in its constant column), the friction DOF's velocity index `fv`, the
@@ -85,11 +84,8 @@ impl<T: Real> StepMatrices<T> {
     pub fn set_slip(&mut self, e_unit: &SMatrix<f64, N, N>, fv: usize, a_fv: &[f64; N], fm: f64) {
         let mut lq = [0.0; N];
         lq[fv] = 1.0;
-        let mut e_free = *e_unit;
-        e_free.column_mut(ONE).fill(0.0);
-        let cols = columns(&e_free, &lq, a_fv);
-        self.cols[0] = moving(&cols);
-        self.konst[0] = cast(&cols[ONE]);
+        let [free, ..] = &mut self.konst;
+        write_columns(e_unit, false, &lq, a_fv, &mut self.cols[0], free);
         // Per newton: the increments gain Φ's friction column u, and q' = a_fv·x − σF/m at both ends.
         let u = e_unit.column(ONE);
         let mut unit = [0.0; ROWS];
@@ -99,14 +95,13 @@ impl<T: Real> StepMatrices<T> {
         unit[Q_END] = u[fv];
         unit[QDOT_END] = (0..MOVING).map(|i| a_fv[i] * u[i]).sum::<f64>() - 1.0 / fm;
         unit[QDOT_START] = -1.0 / fm;
-        self.unit = cast(&unit);
+        self.unit = unit.map(T::of);
     }
 
     /// Sets the stuck mode from its increment `e` and the rows of f_req and its rate.
     pub fn set_stick(&mut self, e: &SMatrix<f64, N, N>, r: &[f64; N], r_dot: &[f64; N]) {
-        let cols = columns(e, r, r_dot);
-        self.cols[1] = moving(&cols);
-        self.konst[3] = cast(&cols[ONE]);
+        let [.., stick] = &mut self.konst;
+        write_columns(e, true, r, r_dot, &mut self.cols[1], stick);
     }
 
     /// Sets the sliding modes' constant columns for the kinetic friction `f` (N).

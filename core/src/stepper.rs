@@ -147,16 +147,20 @@ fn cubic_reaches_margin<T: Real>(g0: T, m0: T, g1: T, m1: T) -> bool {
 impl<T: Real> Simulator<T> {
     /// A simulation at rest at t = 0 whose internal steps divide `h` (s) evenly.
     pub fn new(params: &Params, h: f64) -> Result<Self, ParamError> {
-        let mut sim = Self::blank();
+        let mut sim = Self::BLANK;
         sim.configure(params, h).map(|_| sim)
     }
 
-    /// Storage for [`Simulator::configure`]: refuses every advance until configured.
+    /// Storage for [`Simulator::configure`]: refuses every advance until configured. A constant,
+    /// so that a static can be initialised from it without a simulator-sized stack copy.
+    pub const BLANK: Self = Simulator {
+        model: Model::BLANK,
+        s: Self::REST,
+    };
+
+    /// [`Simulator::BLANK`].
     pub fn blank() -> Self {
-        Simulator {
-            model: Model::blank(),
-            s: Self::rest_state(),
-        }
+        Self::BLANK
     }
 
     /// [`Simulator::new`] in place, without simulator-sized temporaries (the firmware builds
@@ -168,29 +172,27 @@ impl<T: Real> Simulator<T> {
         Ok(())
     }
 
-    fn rest_state() -> State<T> {
-        State {
-            x: [T::zero(); N],
-            mode: Mode::Free,
-            t: T::zero(),
-            t_lost: T::zero(),
-            pulse_active: false,
-            ub: T::zero(),
-            vb: T::zero(),
-            peak: [T::zero(); 3],
-            stuck_time: T::zero(),
-            dissipated: T::zero(),
-            events: 0,
-            overflows: 0,
-            window_left: T::zero(),
-            window_events: 0,
-            just_switched: false,
-        }
-    }
+    const REST: State<T> = State {
+        x: [T::ZERO; N],
+        mode: Mode::Free,
+        t: T::ZERO,
+        t_lost: T::ZERO,
+        pulse_active: false,
+        ub: T::ZERO,
+        vb: T::ZERO,
+        peak: [T::ZERO; 3],
+        stuck_time: T::ZERO,
+        dissipated: T::ZERO,
+        events: 0,
+        overflows: 0,
+        window_left: T::ZERO,
+        window_events: 0,
+        just_switched: false,
+    };
 
     /// Back to rest at t = 0 with the same parameters.
     pub fn reset(&mut self) {
-        self.s = Self::rest_state();
+        self.s = Self::REST;
         self.s.x[ONE] = T::one();
         match self.model.params.excitation {
             Excitation::VersedSine => {
