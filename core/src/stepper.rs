@@ -52,6 +52,16 @@ impl core::fmt::Display for StepError {
     }
 }
 
+/// What [`Simulator::try_quiet_step`] did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Quiet {
+    /// Not one whole internal step that the quiet path may take (no attempt made).
+    NotApplicable,
+    /// Attempted: a transition or a new peak may fall inside; nothing changed.
+    Refused,
+    Taken,
+}
+
 /// What one call to [`Simulator::advance_until_event`] did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Advance<T> {
@@ -336,28 +346,34 @@ impl<T: Real> Simulator<T> {
         if !held {
             let a = self.s.x[HC];
             let _ = self.advance(self.model.step, a, a);
-        } else if !self.try_quiet_step(self.model.step) {
-            let _ = self.advance_by_segments(self.model.step, false);
+        } else {
+            let quiet = self.try_quiet_step(self.model.step);
+            if quiet != Quiet::Taken {
+                let _ = self.advance_by_segments(self.model.step, false, quiet == Quiet::Refused);
+            }
         }
     }
 
     /// The common case: a call of exactly one internal step `dt` (s) that provably crosses
-    /// nothing, taken by one matrix–vector product. False (and nothing changed) otherwise.
+    /// nothing, taken by one matrix–vector product. Says whether it was tried and taken.
     #[inline]
-    fn try_quiet_step(&mut self, dt: T) -> bool {
-        let quiet = dt == self.model.h
+    fn try_quiet_step(&mut self, dt: T) -> Quiet {
+        let applies = dt == self.model.h
             && dt > T::zero()
             && !self.s.just_switched
             && self.s.window_left <= T::zero()
             && self.model.params.friction_law == FrictionLaw::Coulomb
-            && !(self.s.pulse_active && self.ends_within((self.model.tp - self.s.t) + self.s.t_lost, dt))
-            && self.quiet_step(self.model.has_modes());
-        if quiet {
-            // One whole internal step: its event window opened and closed with no events.
-            self.s.window_events = 0;
-            self.add_time(dt);
+            && !(self.s.pulse_active && self.ends_within((self.model.tp - self.s.t) + self.s.t_lost, dt));
+        if !applies {
+            return Quiet::NotApplicable;
         }
-        quiet
+        if !self.quiet_step(self.model.has_modes()) {
+            return Quiet::Refused;
+        }
+        // One whole internal step: its event window opened and closed with no events.
+        self.s.window_events = 0;
+        self.add_time(dt);
+        Quiet::Taken
     }
 
     /// The step of [`Simulator::step`], s.
@@ -399,19 +415,20 @@ impl<T: Real> Simulator<T> {
             self.s.x[HC] = a_start;
             self.s.x[HS] = slope;
         }
-        if self.try_quiet_step(dt) {
-            return Ok(Advance {
+        match self.try_quiet_step(dt) {
+            Quiet::Taken => Ok(Advance {
                 advanced: dt,
                 event: None,
-            });
+            }),
+            quiet => Ok(self.advance_by_segments(dt, stop_at_event, quiet == Quiet::Refused)),
         }
-        Ok(self.advance_by_segments(dt, stop_at_event))
     }
 
     /// Advances a validated `dt` (s) internal step by internal step, each by a quiet step or by
     /// segments that end at transitions (kept out of line so that the quiet path stays small).
     #[inline(never)]
-    fn advance_by_segments(&mut self, dt: T, stop_at_event: bool) -> Advance<T> {
+    /// `quiet_tried`: the first internal step was just tried as a quiet step and refused.
+    fn advance_by_segments(&mut self, dt: T, stop_at_event: bool, quiet_tried: bool) -> Advance<T> {
         let (t0, lost0) = (self.s.t, self.s.t_lost);
         let tiny = T::EPS * T::of(64.0);
         let h = self.model.h;
@@ -436,7 +453,7 @@ impl<T: Real> Simulator<T> {
                 self.s.window_events = 0;
             }
             let (advanced, event) = if tau > T::zero() {
-                self.segment(tau)
+                self.segment(tau, quiet_tried && done == T::zero())
             } else {
                 (T::zero(), None)
             };
@@ -486,7 +503,7 @@ impl<T: Real> Simulator<T> {
     }
 
     /// Advances up to `tau` ≤ h in the current mode; stops early at a transition.
-    fn segment(&mut self, tau: T) -> (T, Option<Event<T>>) {
+    fn segment(&mut self, tau: T, quiet_tried: bool) -> (T, Option<Event<T>>) {
         if self.model.params.friction_law != FrictionLaw::Coulomb {
             self.rk4(tau);
             return (tau, None);
@@ -497,7 +514,7 @@ impl<T: Real> Simulator<T> {
             self.s.overflows = self.s.overflows.saturating_add(1);
             self.s.window_events = MAX_EVENTS_PER_STEP + 1;
         }
-        if tau == self.model.h && !self.s.just_switched && self.quiet_step(watch) {
+        if tau == self.model.h && !self.s.just_switched && !quiet_tried && self.quiet_step(watch) {
             return (tau, None);
         }
         self.taylor_segment(&Vector::from(self.s.x), tau, watch)
@@ -880,6 +897,7 @@ impl<T: Real> Simulator<T> {
 
     /// Absolute acceleration of mass 1 now, m/s²: `outputs().a1` (bit for bit) without the
     /// other outputs (a sweep needs it after every step).
+    #[inline]
     pub fn a1(&self) -> T {
         let friction = if self.model.params.friction_law != FrictionLaw::Coulomb && self.model.fv == V1 {
             self.friction_force()
