@@ -8,13 +8,21 @@
 //!
 //! `cargo bench -p benches --bench paper_method` first prints a summary (time per simulation and
 //! the maximum error against the exact reference trajectories of host_tests/reference, for
-//! each method; the whole Table 1 sweep with each; the scaling of the exact core with grid size and
-//! with pulse length in steps), then runs the criterion benchmarks. `PAPER_METHOD_SUMMARY_ONLY=1`
-//! skips criterion; `PAPER_METHOD_SKIP_SUMMARY=1` skips the summary.
+//! each method; the whole Table 1 sweep with each, per k̂ with steps, events and set-up; the
+//! speed ratio against SciPy; the scaling of the exact core with grid size and with pulse length
+//! in steps), then runs the criterion benchmarks. `PAPER_METHOD_SUMMARY_ONLY=1` skips criterion;
+//! `PAPER_METHOD_SKIP_SUMMARY=1` skips the summary. Times are wall times on a shared machine:
+//! each figure is the best (and median) of repeated passes.
+//!
+//! The SciPy side runs in Python: `target/venv/bin/python benches/python/scipy_paper_method.py
+//! --sweep-stride 1 --repeat 3 --sweep-repeat 3 --json target/scipy_paper_method.json` (a few
+//! minutes); the summary reads that JSON (or `PAPER_METHOD_SCIPY_JSON=PATH`) and prints the
+//! ratio of SciPy's time per simulation to the exact core's, one core each, on the lines
+//! starting `RATIO`.
 
 use criterion::Criterion;
 use isolator_cli::grid::Grid;
-use isolator_cli::metrics;
+use isolator_cli::metrics::{self, Runner};
 use isolator_cli::sweep::{run_points, Progress};
 use isolator_core::{Params, Simulator};
 use std::hint::black_box;
@@ -299,8 +307,96 @@ fn time_it<R>(f: impl FnOnce() -> R) -> (R, f64) {
     (r, t.elapsed().as_secs_f64())
 }
 
+/// Best and median wall time (s) of `passes` calls of `f` (the machine is shared: the best is
+/// the cost, the median shows the noise), and the last result.
+fn best_median<R>(passes: usize, mut f: impl FnMut() -> R) -> (R, f64, f64) {
+    let mut ts = Vec::with_capacity(passes);
+    let mut last = None;
+    for _ in 0..passes.max(1) {
+        let (r, t) = time_it(&mut f);
+        ts.push(t);
+        last = Some(r);
+    }
+    ts.sort_by(f64::total_cmp);
+    (last.unwrap(), ts[0], ts[ts.len() / 2])
+}
+
+/// The SciPy side, from the JSON of `benches/python/scipy_paper_method.py --json PATH`.
+struct Scipy {
+    path: PathBuf,
+    /// (case, method, time s, max err/U, peak err/U).
+    cases: Vec<(String, String, f64, f64, f64)>,
+    sweep: Option<ScipySweep>,
+}
+
+/// SciPy's Table 1 sweep.
+struct ScipySweep {
+    method: String,
+    runs: usize,
+    /// Each point timed as the best of this many runs.
+    repeat: usize,
+    /// Mean time per simulation, s, overall and per k2.
+    per_sim: f64,
+    per_k2: Vec<(String, f64)>,
+}
+
+/// The value after `"key":` in a flat JSON object's text (a number or a string).
+fn json_field<'a>(obj: &'a str, key: &str) -> Option<&'a str> {
+    let rest = obj.split(&format!("\"{key}\":")).nth(1)?.trim_start();
+    if let Some(r) = rest.strip_prefix('"') {
+        return r.split('"').next();
+    }
+    rest.split([',', '}', '\n']).next().map(str::trim)
+}
+
+fn read_scipy() -> Option<Scipy> {
+    let path = std::env::var_os("PAPER_METHOD_SCIPY_JSON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/scipy_paper_method.json"));
+    let text = std::fs::read_to_string(&path).ok()?;
+    let num = |o: &str, k: &str| json_field(o, k).and_then(|v| v.parse::<f64>().ok());
+    let mut cases = vec![];
+    let cases_text = text.split("\"cases\":").nth(1)?.split(']').next()?;
+    for obj in cases_text.split('{').skip(1) {
+        let get = || -> Option<_> {
+            Some((
+                json_field(obj, "case")?.to_string(),
+                json_field(obj, "method")?.to_string(),
+                num(obj, "time")?,
+                num(obj, "max_err")?,
+                num(obj, "peak_err")?,
+            ))
+        };
+        cases.extend(get());
+    }
+    let sweep = text.split("\"sweep\":").nth(1).and_then(|sw| {
+        let per_k2 = sw
+            .split("\"per_k2\":")
+            .nth(1)?
+            .split('}')
+            .next()?
+            .split(',')
+            .filter_map(|kv| {
+                let (k, v) = kv.split_once(':')?;
+                Some((
+                    k.trim().trim_start_matches('{').trim().trim_matches('"').to_string(),
+                    v.trim().parse().ok()?,
+                ))
+            })
+            .collect();
+        Some(ScipySweep {
+            method: json_field(sw, "method")?.to_string(),
+            runs: num(sw, "runs")? as usize,
+            repeat: num(sw, "repeat").unwrap_or(1.0) as usize,
+            per_sim: num(sw, "per_sim")?,
+            per_k2,
+        })
+    });
+    Some(Scipy { path, cases, sweep })
+}
+
 fn summary() {
-    println!("== paper_method summary (2-core shared machine; wall times)");
+    println!("== paper_method summary (2-core shared machine; wall times, best and median of repeated passes)");
     println!("-- accuracy and cost per simulation on the four Table 1 reference cases");
     println!(
         "{:<16} {:<26} {:>12} {:>12} {:>12} {:>10} {:>8}",
@@ -313,11 +409,13 @@ fn summary() {
     ];
     let mut worst_exact: (f64, f64) = (0.0, 0.0);
     let mut worst_dp = [(0.0f64, 0.0f64); 3];
+    // Per case: the exact core's time per simulation with the sweep's metrics, s.
+    let mut exact_case_time = vec![];
     for (id, k, f) in CASES {
         let r = reference(id);
         let p = params(k, f);
-        let reps = 200;
-        let ((xs, peak), t) = time_it(|| {
+        let reps = 50;
+        let ((xs, peak), t, _) = best_median(5, || {
             let mut last = None;
             for _ in 0..reps {
                 last = Some(exact(black_box(&p), &r.time));
@@ -326,13 +424,14 @@ fn summary() {
         });
         let (e, pe) = errors(&r, &xs, peak);
         worst_exact = (worst_exact.0.max(e), worst_exact.1.max(pe));
-        let (m1, t1) = time_it(|| {
+        let (m1, t1, _) = best_median(5, || {
             let mut m = None;
             for _ in 0..reps {
                 m = Some(metrics::run(black_box(&p), None).unwrap());
             }
             m.unwrap()
         });
+        exact_case_time.push((id, t1 / reps as f64, e));
         println!(
             "{id:<16} {:<26} {:>9.1} us {e:>12.2e} {pe:>12.2e} {:>10} {:>8}",
             "exact core, 200 outputs",
@@ -351,7 +450,7 @@ fn summary() {
         );
         for (i, (name, rtol, atol)) in methods.iter().enumerate() {
             let m = ErfModel::new(&p, 1000.0);
-            let ((xs, peak, st), t) = time_it(|| dp54(&m, &r.time, *rtol, *atol));
+            let ((xs, peak, st), t, _) = best_median(3, || dp54(&m, &r.time, *rtol, *atol));
             let (e, pe) = errors(&r, &xs, peak);
             worst_dp[i] = (worst_dp[i].0.max(e), worst_dp[i].1.max(pe));
             println!(
@@ -373,22 +472,84 @@ fn summary() {
         );
     }
 
-    println!("-- the whole Table 1 sweep (404 simulations)");
+    println!("-- the whole Table 1 sweep (404 simulations, in-process; best / median of the passes)");
     let g = table1_grid();
     let n = g.len();
-    let (_, t_seq) = time_it(|| {
-        for k in 0..n {
-            black_box(metrics::run(&g.params(k).unwrap(), None).unwrap());
+    let ps: Vec<Params> = (0..n).map(|k| g.params(k).unwrap()).collect();
+    let passes = 21;
+    println!(
+        "{:<8} {:>7} {:>9} {:>11} {:>15} {:>9}",
+        "k2", "steps", "events", "set-up us", "us/sim best/med", "ns/step"
+    );
+    let mut seq_sum = 0.0;
+    let mut per_k2 = vec![];
+    for (i, k2) in K_RATIOS.iter().enumerate() {
+        let part = &ps[i * 101..(i + 1) * 101];
+        let (_, setup, _) = best_median(passes, || {
+            for p in part.iter().take(20) {
+                black_box(Simulator::<f64>::new(black_box(p), p.effective_pulse_duration()).unwrap());
+            }
+        });
+        let (ms, t, tm) = best_median(passes, || {
+            let mut runner = Runner::new();
+            part.iter()
+                .map(|p| runner.run(black_box(p), None).unwrap())
+                .collect::<Vec<_>>()
+        });
+        let steps = ms
+            .iter()
+            .zip(part)
+            .map(|(m, p)| (p.effective_pulse_duration() / m.internal_step).round())
+            .sum::<f64>()
+            / part.len() as f64;
+        let events = ms.iter().map(|m| m.events as f64).sum::<f64>() / part.len() as f64;
+        let per = t / part.len() as f64;
+        seq_sum += t;
+        per_k2.push((*k2, per));
+        println!(
+            "{k2:<8} {steps:>7.0} {events:>9.2} {:>11.2} {:>7.1} / {:<6.1} {:>9.1}",
+            setup / 20.0 * 1e6,
+            per * 1e6,
+            tm / part.len() as f64 * 1e6,
+            per / steps * 1e9,
+        );
+    }
+    println!("(set-up: Simulator::new alone, its two matrix exponentials; the sweep pays it once per k2 and thread)");
+    let (_, t_seq, t_seq_med) = best_median(passes, || {
+        let mut runner = Runner::new();
+        for p in &ps {
+            black_box(runner.run(black_box(p), None).unwrap());
         }
     });
-    let (_, t_par) = time_it(|| run_points(&g, 0, n, None, &Progress::hidden()).unwrap());
+    let (_, t_fresh, t_fresh_med) = best_median(passes, || {
+        for p in &ps {
+            black_box(metrics::run(black_box(p), None).unwrap());
+        }
+    });
+    let (_, t_par, t_par_med) = best_median(passes, || run_points(&g, 0, n, None, &Progress::hidden()).unwrap());
+    let us = |t: f64| t / n as f64 * 1e6;
     println!(
-        "exact core: {n} runs sequential {:.4} s ({:.1} us/sim), parallel (rayon, all cores) {:.4} s ({:.1} us/sim of wall time)",
+        "exact core, sequential, one reused simulator (a sweep worker): {n} runs {:.4} s best, {:.4} s median: {:.1} us/sim best, {:.1} median",
         t_seq,
-        t_seq / n as f64 * 1e6,
-        t_par,
-        t_par / n as f64 * 1e6
+        t_seq_med,
+        us(t_seq),
+        us(t_seq_med)
     );
+    println!(
+        "exact core, sequential, a fresh simulator per run (metrics::run): {:.4} s best, {:.4} s median: {:.1} us/sim best, {:.1} median",
+        t_fresh,
+        t_fresh_med,
+        us(t_fresh),
+        us(t_fresh_med)
+    );
+    println!(
+        "exact core, parallel (run_points, rayon, all cores): {:.4} s best, {:.4} s median: {:.1} us/sim of wall time best, {:.1} median",
+        t_par,
+        t_par_med,
+        us(t_par),
+        us(t_par_med)
+    );
+    println!("(the per-k2 rows sum to {:.4} s)", seq_sum);
     for (name, rtol, atol) in methods.iter().take(2) {
         let (steps, t) = time_it(|| {
             let mut steps = 0;
@@ -406,6 +567,80 @@ fn summary() {
             steps / n as u64,
             t / t_seq
         );
+    }
+
+    println!("-- speed ratio against SciPy (the paper's method: erf a = 1000, solve_ivp), per simulation");
+    match read_scipy() {
+        None => println!(
+            "no SciPy results: run `target/venv/bin/python benches/python/scipy_paper_method.py --sweep-stride 1 --repeat 3 --sweep-repeat 3 --json target/scipy_paper_method.json` (or set PAPER_METHOD_SCIPY_JSON)"
+        ),
+        Some(sc) => {
+            println!("from {}", sc.path.display());
+            // Accuracy on the reference cases: the exact core against every SciPy method.
+            let mut labels: Vec<&str> = vec![];
+            for c in &sc.cases {
+                if !labels.contains(&c.1.as_str()) {
+                    labels.push(&c.1);
+                }
+            }
+            for label in &labels {
+                let rows: Vec<_> = sc.cases.iter().filter(|c| c.1 == *label).collect();
+                let err = rows.iter().map(|c| c.3).fold(0.0, f64::max);
+                let mean = rows.iter().map(|c| c.2).sum::<f64>() / rows.len() as f64;
+                let ours = exact_case_time.iter().map(|c| c.1).sum::<f64>() / exact_case_time.len() as f64;
+                println!(
+                    "  {label:<32} max err/U {err:.2e} (exact core {:.2e}: {}), mean {:.4} s/sim on the 4 cases = {:.0}x the exact core's {:.1} us",
+                    worst_exact.0,
+                    if worst_exact.0 <= err { "more accurate" } else { "LESS accurate" },
+                    mean,
+                    mean / ours,
+                    ours * 1e6
+                );
+            }
+            for (id, ours, _) in &exact_case_time {
+                if let Some(c) = sc.cases.iter().find(|c| c.0 == *id && c.1 == "LSODA rtol 1e-6") {
+                    println!(
+                        "  {id:<16} LSODA rtol 1e-6 {:.4} s / exact core {:.1} us = {:.0}x",
+                        c.2,
+                        ours * 1e6,
+                        c.2 / ours
+                    );
+                }
+            }
+            match &sc.sweep {
+                Some(ScipySweep {
+                    method,
+                    runs,
+                    repeat,
+                    per_sim: per,
+                    per_k2: per_k2_sc,
+                }) => {
+                    for (k2, ours) in &per_k2 {
+                        if let Some((_, theirs)) = per_k2_sc.iter().find(|(k, _)| k.parse::<f64>().ok() == Some(*k2)) {
+                            println!(
+                                "  Table 1 sweep k2 = {k2:<5} {method} {theirs:.4} s/sim / exact core {:.1} us/sim = {:.0}x",
+                                ours * 1e6,
+                                theirs / ours
+                            );
+                        }
+                    }
+                    println!(
+                        "RATIO, Table 1 sweep, one core each: {method} {:.2} ms/sim (mean of {runs} runs, each the best of {repeat}) / exact core {:.1} us/sim (best pass; median {:.1}) = {:.0}x (median {:.0}x); target 1000x",
+                        per * 1e3,
+                        us(t_seq),
+                        us(t_seq_med),
+                        per / (t_seq / n as f64),
+                        per / (t_seq_med / n as f64)
+                    );
+                    println!(
+                        "RATIO, Table 1 sweep, SciPy on one core / the exact core's parallel sweep on all cores: {:.0}x (wall time per simulation {:.1} us)",
+                        per / (t_par / n as f64),
+                        us(t_par)
+                    );
+                }
+                None => println!("  (no sweep in the SciPy JSON)"),
+            }
+        }
     }
 
     println!("-- scaling of the exact core with grid size (the Table 1 mix, parallel, in-process)");
@@ -459,6 +694,14 @@ fn benches(c: &mut Criterion) {
         b.iter(|| {
             for p in &ps {
                 black_box(metrics::run(black_box(p), None).unwrap());
+            }
+        })
+    });
+    group.bench_function("exact_table1_sweep_404_sequential_reused", |b| {
+        b.iter(|| {
+            let mut runner = Runner::new();
+            for p in &ps {
+                black_box(runner.run(black_box(p), None).unwrap());
             }
         })
     });

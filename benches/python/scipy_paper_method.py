@@ -5,14 +5,22 @@ as stand-ins for ode23s), timed per simulation and compared with the exact refer
 trajectories in host_tests/reference (absolute x1, x2 on the reference grid, and the peak of
 |x1|), all normalised by U = 10.
 
-    target/venv/bin/python benches/python/scipy_paper_method.py [--sweep-stride N] [--json PATH]
+    target/venv/bin/python benches/python/scipy_paper_method.py [--sweep-stride N] [--repeat N]
+        [--sweep-repeat N] [--json PATH]
 
 Part 1 runs every method on the four Table 1 reference cases. Part 2 runs the Table 1 sweep
 (k2 in {0.4, 2.5, 10, 250} x F from 0 to 10 step 0.1, m2 = 0.1) with the fastest method that
 is at least as accurate as LSODA at rtol 1e-6 on every Table 1 point whose index is a multiple
 of --sweep-stride (default 10: 44 of the 404 runs; 1 = all), and reports the time per
-simulation and the extrapolated time of the whole sweep. Times are wall-clock, one process, one
-thread; the machine is shared, so each case is timed as the best of --repeat runs.
+simulation (the mean over the points, per k2 and overall) and the extrapolated time of the whole
+sweep. Times are wall-clock, one process, one thread; the machine is shared, so each reference
+case is timed as the best of --repeat runs and each sweep point as the best of --sweep-repeat
+runs (best-of favours SciPy, so the speed ratios derived from it are conservative).
+
+The JSON (--json) is what `PAPER_METHOD_SCIPY_JSON=PATH cargo bench -p benches --bench
+paper_method` reads to print the speed ratio of the exact core: "cases" (per reference case and
+method: time, max_err, peak_err, nfev), "worst" (per method: [max_err, peak_err, mean time]),
+"sweep" (method, runs, per_sim, per_k2, whole_sweep_estimate, ...).
 """
 
 import argparse
@@ -116,6 +124,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sweep-stride", type=int, default=10, help="run every N-th point of the 404-point Table 1 sweep (1 = all)")
     ap.add_argument("--repeat", type=int, default=1, help="time each reference case as the best of N runs")
+    ap.add_argument("--sweep-repeat", type=int, default=1, help="time each sweep point as the best of N runs")
     ap.add_argument("--json", help="also write the results as JSON to this path")
     ap.add_argument("--sweep-only", action="store_true", help="skip part 1 and run the sweep with LSODA rtol 1e-6")
     args = ap.parse_args()
@@ -140,7 +149,7 @@ def main():
     print("-- worst error and mean time per simulation over the four cases")
     for label, (e, p, t) in [] if args.sweep_only else worst.items():
         print(f"{label:<32} mean {t:.4f} s/sim, max err/U {e:.2e}, peak err/U {p:.2e}")
-    results["worst"] = worst
+    results["worst"] = {} if args.sweep_only else worst
 
     # The fastest method at least as accurate as LSODA at rtol 1e-6 (the issue's stand-in for ode23s).
     ref_err = worst["LSODA rtol 1e-6"][0]
@@ -151,13 +160,31 @@ def main():
     points = [(k2, round(i * 0.1, 10)) for k2 in (0.4, 2.5, 10.0, 250.0) for i in range(101)]
     chosen = points[:: args.sweep_stride]
     t0 = time.perf_counter()
+    times = {}
     for k2, f in chosen:
         model = Model(k2, f)
-        solve(model, method, rtol, atol, None)
+        _, times[(k2, f)] = timed(lambda: solve(model, method, rtol, atol, None), args.sweep_repeat)
     el = time.perf_counter() - t0
-    per = el / len(chosen)
-    print(f"{len(chosen)} of {len(points)} runs in {el:.2f} s: {per:.4f} s/sim, whole sweep about {per * len(points):.1f} s")
-    results["sweep"] = dict(method=best_label, runs=len(chosen), seconds=el, per_sim=per, whole_sweep_estimate=per * len(points))
+    per = sum(times.values()) / len(chosen)
+    per_k2 = {}
+    for k2 in sorted({k for k, _ in chosen}):
+        ts = [t for (k, _), t in times.items() if k == k2]
+        per_k2[str(k2)] = sum(ts) / len(ts)
+        print(f"  k2 = {k2:<6} {len(ts):>4} runs, mean {per_k2[str(k2)]:.4f} s/sim, fastest {min(ts):.4f}, slowest {max(ts):.4f}")
+    print(
+        f"{len(chosen)} of {len(points)} runs (each the best of {args.sweep_repeat}; {el:.2f} s in all): "
+        f"{per:.4f} s/sim, whole sweep about {per * len(points):.1f} s"
+    )
+    results["sweep"] = dict(
+        method=best_label,
+        runs=len(chosen),
+        repeat=args.sweep_repeat,
+        seconds=sum(times.values()),
+        wall_seconds=el,
+        per_sim=per,
+        per_k2=per_k2,
+        whole_sweep_estimate=per * len(points),
+    )
     if args.json:
         with open(args.json, "w") as f:
             json.dump(results, f, indent=1)

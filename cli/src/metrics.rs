@@ -7,7 +7,7 @@
 //! m1 = k1 = 1 (the defaults).
 
 use anyhow::{anyhow, bail, Result};
-use isolator_core::{Params, Simulator};
+use isolator_core::{FrictionLaw, Params, Simulator, PARAMETERS};
 
 /// One metric: its column name, unit and meaning.
 #[derive(Clone, Copy, Debug)]
@@ -114,11 +114,72 @@ pub fn run_duration(params: &Params, stop_time: Option<f64>) -> Result<f64> {
 /// returns its figures. The simulator steps at its own internal step (automatic: half a
 /// radian of the fastest mode, or `max_internal_step`), which divides the run evenly.
 pub fn run(params: &Params, stop_time: Option<f64>) -> Result<RunMetrics> {
-    let duration = run_duration(params, stop_time)?;
-    let mut sim = Simulator::<f64>::new(params, duration).map_err(|e| anyhow!("{e}"))?;
+    Runner::new().run(params, stop_time)
+}
+
+/// Index of F in [`PARAMETERS`].
+const F_INDEX: usize = 7;
+const _: () = assert!(matches!(PARAMETERS[F_INDEX].name.as_bytes(), b"F"));
+
+/// Does `b` differ from `a` in F alone, bit for bit, with the exact (Coulomb) law? Then a
+/// simulator configured for `a` serves `b` after `set_friction`: the flows do not depend on F
+/// (for the smoothed laws the internal step's check does, so those are configured afresh).
+fn same_but_friction(a: &Params, b: &Params) -> bool {
+    a.friction_law == FrictionLaw::Coulomb
+        && b.friction_law == FrictionLaw::Coulomb
+        && (0..PARAMETERS.len())
+            .filter(|&i| i != F_INDEX)
+            .all(|i| a.get_index(i).map(f64::to_bits) == b.get_index(i).map(f64::to_bits))
+}
+
+/// One simulator reused from run to run: [`Runner::run`] gives exactly what [`run`] gives, but
+/// a run whose parameters and duration differ from the previous run's in F alone (the last axis
+/// of a sweep over F) skips the set-up, its two matrix exponentials: `Simulator::set_friction`
+/// and `reset` leave the simulator bit for bit as `Simulator::new` would build it with that F
+/// (`new` ends by the same `set_friction`).
+pub struct Runner {
+    sim: Simulator<f64>,
+    /// What `sim` was configured with (its F may since have changed), and the run duration, s.
+    configured: Option<(Params, f64)>,
+}
+
+impl Default for Runner {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Runner {
+    pub fn new() -> Self {
+        Runner {
+            sim: Simulator::blank(),
+            configured: None,
+        }
+    }
+
+    /// [`run`] on this runner's simulator.
+    pub fn run(&mut self, params: &Params, stop_time: Option<f64>) -> Result<RunMetrics> {
+        let duration = run_duration(params, stop_time)?;
+        let reuse = matches!(&self.configured,
+            Some((p, d)) if d.to_bits() == duration.to_bits() && same_but_friction(p, params));
+        if reuse {
+            self.sim.set_friction(params.F).map_err(|e| anyhow!("{e}"))?;
+            self.sim.reset();
+        } else {
+            self.configured = None;
+            self.sim.configure(params, duration).map_err(|e| anyhow!("{e}"))?;
+            self.configured = Some((*params, duration));
+        }
+        simulate(&mut self.sim, duration)
+    }
+}
+
+/// Runs a simulator at rest at t = 0 to `duration` (s) by its internal step. After every step
+/// it reads a1 alone (`Simulator::a1`, bit for bit `outputs().a1`), not all the outputs.
+fn simulate(sim: &mut Simulator<f64>, duration: f64) -> Result<RunMetrics> {
     let h = sim.internal_step();
     let steps = (duration / h).round().max(1.0) as u64;
-    let mut a_prev = sim.outputs().a1;
+    let mut a_prev = sim.a1();
     let mut peak_a1 = a_prev.abs();
     let mut jump: f64 = 0.0;
     for k in 0..steps {
@@ -131,7 +192,7 @@ pub fn run(params: &Params, stop_time: Option<f64>) -> Result<RunMetrics> {
         } else {
             sim.advance(h, 0.0, 0.0).map_err(|e| anyhow!("{e}"))?;
         }
-        let a = sim.outputs().a1;
+        let a = sim.a1();
         peak_a1 = peak_a1.max(a.abs());
         jump = jump.max((a - a_prev).abs());
         a_prev = a;

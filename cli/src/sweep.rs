@@ -2,14 +2,16 @@
 //! cores, rows written in grid order; `--shard I/N` for cluster array jobs; `isolator merge`.
 
 use crate::grid::{Grid, Shard};
-use crate::metrics::{self, RunMetrics, METRICS};
+use crate::metrics::{self, RunMetrics, Runner, METRICS};
 use crate::plot::{line_plot, Series};
-use crate::trajectory::format_number;
+use crate::trajectory::push_number;
 use anyhow::{anyhow, bail, Context, Result};
 /// The progress bar type of [`run_points`] (`Progress::hidden()` for none).
 pub use indicatif::ProgressBar as Progress;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
+use std::cell::RefCell;
+use std::fmt::Write as _;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 
@@ -100,7 +102,14 @@ pub fn progress(len: usize, what: &str) -> ProgressBar {
     pb
 }
 
-/// Runs grid points [start, end) in parallel; results in grid order.
+thread_local! {
+    /// Each worker's simulator: consecutive points that differ in F alone (the last axis of
+    /// a sweep over F) share its matrices. The results are those of a fresh simulator.
+    static RUNNER: RefCell<Runner> = RefCell::new(Runner::new());
+}
+
+/// Runs grid points [start, end) in parallel; results in grid order (each bit for bit what
+/// [`metrics::run`] gives for the point).
 pub fn run_points(
     grid: &Grid,
     start: usize,
@@ -117,12 +126,16 @@ pub fn run_points(
         .par_iter()
         .map(|&(a, b)| {
             let mut out = Vec::with_capacity(b - a);
-            for k in a..b {
-                let p = grid.params(k)?;
-                let m = metrics::run(&p, stop_time)
-                    .with_context(|| format!("grid point {k} ({})", grid.describe_point(k)))?;
-                out.push(m);
-            }
+            RUNNER.with_borrow_mut(|runner| {
+                for k in a..b {
+                    let p = grid.params(k)?;
+                    let m = runner
+                        .run(&p, stop_time)
+                        .with_context(|| format!("grid point {k} ({})", grid.describe_point(k)))?;
+                    out.push(m);
+                }
+                anyhow::Ok(())
+            })?;
             pb.inc((b - a) as u64);
             Ok(out)
         })
@@ -152,14 +165,10 @@ pub fn csv_text(grid: &Grid, signature: &str, shard: Shard, start: usize, result
     s.push_str(&header(grid));
     for (j, r) in results.iter().enumerate() {
         let k = start + j;
-        s.push_str(&k.to_string());
-        for v in grid.point(k) {
+        let _ = write!(s, "{k}");
+        for v in grid.point(k).into_iter().chain(r.to_array()) {
             s.push(',');
-            s.push_str(&format_number(v));
-        }
-        for v in r.to_array() {
-            s.push(',');
-            s.push_str(&format_number(v));
+            push_number(&mut s, v);
         }
         s.push('\n');
     }

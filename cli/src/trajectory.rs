@@ -88,9 +88,17 @@ impl Trajectory {
 
 /// Shortest text that reads back as the same f64 (Rust's `{:?}` round-trips), integers plain.
 pub fn format_number(v: f64) -> String {
-    if v == v.trunc() && v.abs() < 1e15 {
-        format!("{}", v as i64)
+    let mut s = String::new();
+    push_number(&mut s, v);
+    s
+}
+
+/// Appends [`format_number`]`(v)` to `s` without a temporary string (a large sweep writes millions).
+pub fn push_number(s: &mut String, v: f64) {
+    use std::fmt::Write as _;
+    let _ = if v == v.trunc() && v.abs() < 1e15 {
+        write!(s, "{}", v as i64)
     } else {
-        format!("{v:?}")
-    }
+        write!(s, "{v:?}")
+    };
 }

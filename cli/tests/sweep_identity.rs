@@ -1,0 +1,112 @@
+//! The sweep's shortcuts change no result: a simulator reused across points that differ in F
+//! alone (`set_friction` + `reset` instead of `Simulator::new`) and a1 computed without the other
+//! outputs give, bit for bit, every metric column of a fresh simulator per point reading
+//! `outputs().a1` after every internal step (the sweep as it was first written).
+
+use isolator_cli::grid::Grid;
+use isolator_cli::metrics::{self, RunMetrics, Runner};
+use isolator_cli::sweep::{run_points, Progress};
+use isolator_core::{Params, Simulator};
+
+/// The first implementation of one sweep point, kept as the reference.
+fn fresh(params: &Params, stop_time: Option<f64>) -> RunMetrics {
+    let duration = stop_time.unwrap_or_else(|| params.effective_pulse_duration());
+    let mut sim = Simulator::<f64>::new(params, duration).unwrap();
+    let h = sim.internal_step();
+    let steps = (duration / h).round().max(1.0) as u64;
+    let mut a_prev = sim.outputs().a1;
+    let mut peak_a1 = a_prev.abs();
+    let mut jump: f64 = 0.0;
+    for k in 0..steps {
+        if k + 1 == steps {
+            let rest = duration - sim.time();
+            if rest > 0.0 {
+                sim.advance(rest, 0.0, 0.0).unwrap();
+            }
+        } else {
+            sim.advance(h, 0.0, 0.0).unwrap();
+        }
+        let a = sim.outputs().a1;
+        peak_a1 = peak_a1.max(a.abs());
+        jump = jump.max((a - a_prev).abs());
+        a_prev = a;
+    }
+    let o = sim.outputs();
+    RunMetrics {
+        peak_x1: o.peak_x1,
+        peak_x2: o.peak_x2,
+        peak_rel: sim.peak_relative(),
+        peak_a1,
+        max_a1_jump: jump,
+        stick_fraction: (sim.stuck_time() / duration).clamp(0.0, 1.0),
+        events: o.events,
+        dissipated_energy: o.dissipated_energy,
+        internal_step: h,
+    }
+}
+
+fn assert_bits(what: &str, k: usize, grid: &Grid, got: &RunMetrics, want: &RunMetrics) {
+    for (i, (a, b)) in got.to_array().iter().zip(want.to_array()).enumerate() {
+        assert_eq!(
+            a.to_bits(),
+            b.to_bits(),
+            "{what}, point {k} ({}): column {} is {a:e}, a fresh simulator gives {b:e}",
+            grid.describe_point(k),
+            metrics::METRICS[i].name
+        );
+    }
+}
+
+/// Every point two or three ways: the parallel sweep (per-thread reused simulators), one runner
+/// over the grid in order, and (`each_alone`) `metrics::run`; each against a fresh simulator.
+fn check(sets: &[&str], sweeps: &[&str], stop_time: Option<f64>, each_alone: bool) -> usize {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let sweeps: Vec<String> = sweeps.iter().map(|s| s.to_string()).collect();
+    let grid = Grid::new(&sets, &sweeps).unwrap();
+    let n = grid.len();
+    let parallel = run_points(&grid, 0, n, stop_time, &Progress::hidden()).unwrap();
+    let mut runner = Runner::new();
+    for (k, par) in parallel.iter().enumerate() {
+        let p = grid.params(k).unwrap();
+        let want = fresh(&p, stop_time);
+        assert_bits("run_points", k, &grid, par, &want);
+        assert_bits("Runner", k, &grid, &runner.run(&p, stop_time).unwrap(), &want);
+        if each_alone {
+            assert_bits("metrics::run", k, &grid, &metrics::run(&p, stop_time).unwrap(), &want);
+        }
+    }
+    n
+}
+
+#[test]
+fn the_table1_sweep_is_bit_identical_to_fresh_simulators() {
+    // k̂ ∈ {0.4, 2.5, 10, 250} × F from 0 to 10 step 0.1, μ = 0.1: 404 runs, stick, slip and
+    // full stick; F = 0 has no friction modes at all.
+    let n = check(&["m2=0.1"], &["k2=0.4,2.5,10,250", "F=0:10:0.1"], None, false);
+    assert_eq!(n, 404);
+}
+
+#[test]
+fn other_sweeps_are_bit_identical_too() {
+    // One DOF (friction on mass 1: a1 has the slip term and is the base's alone while stuck).
+    check(&["configuration=1"], &["F=0:10:0.25"], None, true);
+    // Damping, another static ratio, and a stop time past the pulse (free vibration after it).
+    check(
+        &["m2=0.32", "c1=0.05", "c2=0.02", "static_friction_ratio=1.2"],
+        &["k2=0.4,10", "F=0:6:0.5"],
+        Some(12.0),
+        true,
+    );
+    // F varies slowest: consecutive points differ in k2, so every point is configured afresh,
+    // and the runner's reuse is tested again after each change back.
+    check(&["m2=0.1"], &["F=0,0.6,3.1", "k2=0.4,2.5,250"], None, true);
+    // The smoothed law (its internal step depends on F: never reused) and external excitation
+    // (a1 from the outputs).
+    check(
+        &["m2=0.1", "friction_law=erf", "smoothing=50"],
+        &["F=0:2:0.5"],
+        None,
+        true,
+    );
+    check(&["m2=0.1", "excitation=external"], &["F=0:2:0.5"], Some(3.0), true);
+}
