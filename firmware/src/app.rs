@@ -69,8 +69,12 @@ pub struct App {
     raw: [u8; MAX_PAYLOAD],
     wire: [u8; MAX_WIRE],
     params: Params,
-    sim: Option<Simulator<Scalar>>,
-    sim_h: f64,
+    /// Built in place (blank) with the App and configured in place by a Run: the simulator is
+    /// larger than the stack budget, so it is never built on the stack and moved.
+    sim: Simulator<Scalar>,
+    /// The step `sim` is configured for with `params`; `None` while it is blank or its
+    /// parameters are stale (a Configure since), when it must not be used.
+    sim_h: Option<f64>,
     run: Option<Run>,
     queue: Deque<Scalar, QUEUE>,
     /// Step counts at which a Step batch has been fully stepped (then it is acknowledged).
@@ -126,7 +130,10 @@ fn mean_ns(sum: u64, n: u32) -> u32 {
 
 impl App {
     /// Builds an idle device in place in `slot` (the device is too large to be built on the
-    /// stack and moved), with the table's default parameters.
+    /// stack and moved), with the table's default parameters. Out of line: whatever the
+    /// compiler keeps on the stack to build it is not part of the caller's (the main loop's)
+    /// frame, which stays on the stack for good.
+    #[inline(never)]
     pub fn init_in(slot: &mut MaybeUninit<App>) -> &mut App {
         let p = slot.as_mut_ptr();
         // SAFETY: every field is written once through a raw pointer into `slot` before the
@@ -136,8 +143,8 @@ impl App {
             addr_of_mut!((*p).raw).write_bytes(0, 1);
             addr_of_mut!((*p).wire).write_bytes(0, 1);
             addr_of_mut!((*p).params).write(Params::default());
-            addr_of_mut!((*p).sim).write(None);
-            addr_of_mut!((*p).sim_h).write(0.0);
+            addr_of_mut!((*p).sim).write(Simulator::BLANK);
+            addr_of_mut!((*p).sim_h).write(None);
             addr_of_mut!((*p).run).write(None);
             addr_of_mut!((*p).queue).write(Deque::new());
             addr_of_mut!((*p).batch_ends).write(Deque::new());
@@ -146,12 +153,11 @@ impl App {
         }
     }
 
-    /// Back to the state after reset: default parameters, no simulator, no run.
+    /// Back to the state after reset: default parameters, no configured simulator, no run.
     pub fn init(&mut self) {
         self.decoder.clear();
         self.params = Params::default();
-        self.sim = None;
-        self.sim_h = 0.0;
+        self.sim_h = None;
         self.end_run();
     }
 
@@ -160,6 +166,11 @@ impl App {
         self.queue.clear();
         self.batch_ends.clear();
         self.received = 0;
+    }
+
+    /// The simulator, if it is configured for the current parameters.
+    fn sim(&self) -> Option<&Simulator<Scalar>> {
+        self.sim_h.map(|_| &self.sim)
     }
 
     /// Is a run in progress?
@@ -182,11 +193,21 @@ impl App {
     }
 
     /// Feeds one received byte; a completed frame is carried out. Out of line: the decoded
-    /// request's frame is then not part of the stepping path's stack.
+    /// request's frame is then not part of the stepping path's stack. A Run is started here,
+    /// after [`App::serve`] has returned: the set-up's deep frames (matrix exponentials) then
+    /// do not sit on top of the decoded request's.
     #[inline(never)]
     pub fn on_byte<S: Serial>(&mut self, byte: u8, serial: &mut S, clock: &mut Clock) {
+        if let Some(spec) = self.serve(byte, serial, clock) {
+            self.start(&spec, serial, clock);
+        }
+    }
+
+    /// Decodes a completed frame and carries it out, except a Run, whose spec it returns.
+    #[inline(never)]
+    fn serve<S: Serial>(&mut self, byte: u8, serial: &mut S, clock: &mut Clock) -> Option<RunSpec> {
         let req = match self.decoder.push(byte) {
-            None => return,
+            None => return None,
             Some(Err(e)) => Err(frame_error(e)),
             Some(Ok(body)) => decode_body::<Request>(body, REQUEST_VARIANTS).map_err(|e| match e {
                 DecodeError::UnknownMessage(i) => ErrorInfo::new(ErrorCode::UnknownMessage, i),
@@ -194,12 +215,16 @@ impl App {
             }),
         };
         match req {
-            Err(e) => self.error(serial, e),
+            Err(e) => {
+                self.error(serial, e);
+                None
+            }
             Ok(req) => self.handle(&req, serial, clock),
         }
     }
 
-    fn handle<S: Serial>(&mut self, req: &Request, serial: &mut S, clock: &mut Clock) {
+    /// Carries out a request; a Run is left to the caller (see [`App::on_byte`]).
+    fn handle<S: Serial>(&mut self, req: &Request, serial: &mut S, clock: &mut Clock) -> Option<RunSpec> {
         match req {
             Request::Hello => {
                 let hello = HelloInfo {
@@ -217,14 +242,15 @@ impl App {
             Request::Configure(list) => self.configure(list, serial, clock),
             Request::Reset => {
                 self.stop(clock);
-                if let Some(sim) = self.sim.as_mut() {
-                    sim.reset();
+                if self.sim_h.is_some() {
+                    self.sim.reset();
                 }
                 self.ack(serial, RequestKind::Reset, 0);
             }
-            Request::Run(spec) => self.start(spec, serial, clock),
+            Request::Run(spec) => return Some(*spec),
             Request::Step(batch) => self.enqueue(batch, serial),
         }
+        None
     }
 
     fn stop(&mut self, clock: &mut Clock) {
@@ -262,7 +288,7 @@ impl App {
         }
         self.stop(clock);
         self.params = p;
-        self.sim = None;
+        self.sim_h = None;
         self.ack(serial, RequestKind::Configure, list.len() as u32);
     }
 
@@ -291,26 +317,20 @@ impl App {
                 ErrorInfo::naming(ErrorCode::BadRun, "h", period.min(4e9) as u32),
             );
         }
-        if self.sim.is_none() || self.sim_h != spec.h {
-            self.sim = None;
-            match Simulator::<Scalar>::new(&self.params, spec.h) {
-                Ok(sim) => {
-                    self.sim = Some(sim);
-                    self.sim_h = spec.h;
-                }
-                Err(e) => {
-                    let info = match e.name() {
-                        Some(name) => ErrorInfo::naming(ErrorCode::InvalidParameter, name, param_error_kind(&e)),
-                        None => ErrorInfo::naming(ErrorCode::BadRun, "h", param_error_kind(&e)),
-                    };
-                    return self.error(serial, info);
-                }
+        if self.sim_h != Some(spec.h) {
+            // In place (the simulator is larger than the stack budget). On error it is
+            // unchanged, so whatever `sim_h` said still holds.
+            if let Err(e) = self.sim.configure(&self.params, spec.h) {
+                let info = match e.name() {
+                    Some(name) => ErrorInfo::naming(ErrorCode::InvalidParameter, name, param_error_kind(&e)),
+                    None => ErrorInfo::naming(ErrorCode::BadRun, "h", param_error_kind(&e)),
+                };
+                return self.error(serial, info);
             }
+            self.sim_h = Some(spec.h);
         }
         let external = self.params.excitation == Excitation::External;
-        let Some(sim) = self.sim.as_mut() else {
-            return self.error(serial, bad("h"));
-        };
+        let sim = &mut self.sim;
         sim.reset();
         let a0 = Scalar::of(spec.a0);
         if external && sim.set_base_acceleration(a0).is_err() {
@@ -383,7 +403,7 @@ impl App {
 
     #[inline(never)]
     fn sample<S: Serial>(&mut self, serial: &mut S, step: u32) {
-        let Some(sim) = self.sim.as_ref() else { return };
+        let Some(sim) = self.sim() else { return };
         let o = sim.outputs().to_array();
         let msg = SampleMsg {
             step,
@@ -396,7 +416,7 @@ impl App {
     #[inline(never)]
     fn finish<S: Serial>(&mut self, serial: &mut S, clock: &mut Clock) {
         let Some(run) = self.run else { return };
-        let state = self.sim.as_ref().map(|s| s.state());
+        let state = self.sim().map(|s| s.state());
         let st = run.stats;
         let done = DoneInfo {
             steps: run.done,
@@ -415,15 +435,15 @@ impl App {
         self.send(serial, &Response::Done(done));
     }
 
-    /// Does the next step of a run if one is due (and its input is there).
+    /// Does the next step of a run if one is due (and its input is there). The run is updated
+    /// where it is, not copied to the stack and back: this frame is under every step's.
     #[inline(never)]
     pub fn poll<S: Serial>(&mut self, serial: &mut S, clock: &mut Clock) {
-        let Some(mut run) = self.run else { return };
+        let Some(run) = self.run.as_mut() else { return };
         if run.done == 0 && !run.repainted {
             // From here the stack measures the run (set-up is done), from the shallow main loop.
             stack::repaint();
             run.repainted = true;
-            self.run = Some(run);
         }
         if run.done >= run.spec.steps {
             return self.finish(serial, clock);
@@ -438,7 +458,6 @@ impl App {
                     if run.spec.realtime && !run.waiting_counted {
                         run.stats.underruns += 1;
                         run.waiting_counted = true;
-                        self.run = Some(run);
                     }
                     return;
                 }
@@ -446,10 +465,11 @@ impl App {
         } else {
             Scalar::of(0.0)
         };
-        let Some(sim) = self.sim.as_mut() else {
+        if self.sim_h.is_none() {
             self.end_run();
             return self.error(serial, ErrorInfo::new(ErrorCode::NotRunning, 0));
-        };
+        }
+        let sim = &mut self.sim;
         let dt = if run.done + 1 == run.spec.steps {
             run.last
         } else {
@@ -485,14 +505,14 @@ impl App {
         if sample_due {
             run.until_sample = run.spec.every;
         }
-        self.run = Some(run);
+        let (done, last, external) = (run.done, run.done == run.spec.steps, run.external);
         if sample_due {
-            self.sample(serial, run.done);
+            self.sample(serial, done);
         }
-        if run.external {
-            self.ack_stepped_batches(serial, run.done);
+        if external {
+            self.ack_stepped_batches(serial, done);
         }
-        if run.done == run.spec.steps {
+        if last {
             self.finish(serial, clock);
         }
     }

@@ -325,7 +325,7 @@ pub fn report() -> Result<()> {
         rate(m4f_max)
     );
     println!(
-        "stack budget {STACK_BUDGET} B: 'run' is the stepping after set-up; 'all' includes Simulator::new (core set-up)"
+        "stack budget {STACK_BUDGET} B: 'run' is the stepping after set-up; 'all' is the peak since reset, set-up (Simulator::configure) included"
     );
     for o in &over {
         println!("OVER BUDGET: {o}");
@@ -389,8 +389,8 @@ pub fn check() -> Result<()> {
         if ram > RAM_BUDGET {
             problems.push(format!("{name}: static RAM {ram} B > {RAM_BUDGET} B"));
         }
-        // The budget is 4 KiB; the m7's f64 Taylor workspace in the core's stepper needs a
-        // little more (firmware/ratchet.txt says why), so the ratchet holds the line per build.
+        // The budget is 4 KiB; the ratchet holds each build's line below it (the m7's f64 Taylor
+        // workspace in the core's stepper leaves it the thinner margin, see firmware/ratchet.txt).
         let stack_allowed = ratchet(&format!("stack_stepping.{name}"))?;
         if s.stack_run > stack_allowed {
             problems.push(format!(
