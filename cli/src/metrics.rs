@@ -117,10 +117,6 @@ pub fn run(params: &Params, stop_time: Option<f64>) -> Result<RunMetrics> {
     Runner::new().run(params, stop_time)
 }
 
-/// Index of F in [`PARAMETERS`].
-const F_INDEX: usize = 7;
-const _: () = assert!(matches!(PARAMETERS[F_INDEX].name.as_bytes(), b"F"));
-
 /// Does `b` differ from `a` in F alone, bit for bit, with the exact (Coulomb) law? Then a
 /// simulator configured for `a` serves `b` after `set_friction`: the flows do not depend on F
 /// (for the smoothed laws the internal step's check does, so those are configured afresh).
@@ -128,7 +124,7 @@ fn same_but_friction(a: &Params, b: &Params) -> bool {
     a.friction_law == FrictionLaw::Coulomb
         && b.friction_law == FrictionLaw::Coulomb
         && (0..PARAMETERS.len())
-            .filter(|&i| i != F_INDEX)
+            .filter(|&i| PARAMETERS[i].name != "F")
             .all(|i| a.get_index(i).map(f64::to_bits) == b.get_index(i).map(f64::to_bits))
 }
 
@@ -152,7 +148,7 @@ impl Default for Runner {
 impl Runner {
     pub fn new() -> Self {
         Runner {
-            sim: Simulator::blank(),
+            sim: Simulator::BLANK,
             configured: None,
         }
     }

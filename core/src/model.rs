@@ -93,13 +93,6 @@ pub struct Model<T: Real> {
 }
 
 impl<T: Real> Model<T> {
-    /// Validates `params` and precomputes the flows for an internal step no longer than
-    /// `h_max` (s) nor the automatic bound.
-    pub fn new(params: &Params, h_max: f64) -> Result<Self, ParamError> {
-        let mut m = Self::BLANK;
-        m.configure(params, h_max).map(|_| m)
-    }
-
     /// A model that advances nothing: zero rates, and no call may advance it
     /// (`longest_call` = 0), with [`Params::BLANK`]. Storage to [`Model::configure`] in place; a
     /// constant, so that a static can be initialised from it without a copy on the stack.
@@ -127,8 +120,9 @@ impl<T: Real> Model<T> {
         modes: false,
     };
 
-    /// [`Model::new`] in place (no model-sized temporaries: the firmware's stack). On error
-    /// the model is unchanged.
+    /// Validates `params` and precomputes the flows for an internal step no longer than
+    /// `h_max` (s) nor the automatic bound, in place (no model-sized temporaries: the firmware's
+    /// stack). On error the model is unchanged.
     pub fn configure(&mut self, params: &Params, h_max: f64) -> Result<(), ParamError> {
         params.validate()?;
         if !(h_max.is_finite() && h_max > 0.0) {

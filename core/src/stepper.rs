@@ -168,11 +168,6 @@ impl<T: Real> Simulator<T> {
         s: Self::REST,
     };
 
-    /// [`Simulator::BLANK`].
-    pub fn blank() -> Self {
-        Self::BLANK
-    }
-
     /// [`Simulator::new`] in place, without simulator-sized temporaries (the firmware builds
     /// one in a static with a 4 KiB stack). On error the simulator is unchanged; on success
     /// it is at rest at t = 0.
@@ -426,8 +421,8 @@ impl<T: Real> Simulator<T> {
 
     /// Advances a validated `dt` (s) internal step by internal step, each by a quiet step or by
     /// segments that end at transitions (kept out of line so that the quiet path stays small).
-    #[inline(never)]
     /// `quiet_tried`: the first internal step was just tried as a quiet step and refused.
+    #[inline(never)]
     fn advance_by_segments(&mut self, dt: T, stop_at_event: bool, quiet_tried: bool) -> Advance<T> {
         let (t0, lost0) = (self.s.t, self.s.t_lost);
         let tiny = T::EPS * T::of(64.0);

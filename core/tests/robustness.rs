@@ -82,7 +82,7 @@ fn configure_in_place_equals_new_and_a_refused_configuration_changes_nothing() {
     let h = p.effective_pulse_duration() / 500.0;
     let mut fresh = Simulator::<f64>::new(&p, h).unwrap();
     // A blank simulator refuses to advance until configured.
-    let mut sim = Simulator::<f64>::blank();
+    let mut sim = Simulator::<f64>::BLANK;
     assert_eq!(sim.advance(h, 0.0, 0.0), Err(StepError::TooLong));
     sim.configure(&p, h).unwrap();
     for _ in 0..300 {
