@@ -31,6 +31,7 @@ pub mod outputs;
 pub mod params;
 mod poly;
 pub mod scalar;
+mod series;
 #[allow(unsafe_code)]
 pub mod step_matrix;
 pub mod stepper;

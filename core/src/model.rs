@@ -8,6 +8,7 @@
 use crate::expm::expm_minus_identity_in_place;
 use crate::params::{Configuration, Excitation, FrictionLaw, ParamError, Params};
 use crate::scalar::Real;
+use crate::series::{self, Series};
 use crate::step_matrix::StepMatrices;
 use nalgebra::{ArrayStorage, SMatrix, SVector};
 use serde::{Deserialize, Serialize};
@@ -79,6 +80,11 @@ pub struct Model<T: Real> {
     /// plus σ·F·`a_slip_col` in the constant column (so F can change without any exponential).
     pub a_free: Matrix<T>,
     pub a_stick: Matrix<T>,
+    /// The Taylor series' norm weights and its growth rates over the moving states for the
+    /// free (and sliding) and the stuck system, 1/s (see [`crate::series`]).
+    pub taylor_weights: [T; N],
+    pub growth_free: T,
+    pub growth_stick: T,
     /// Constant column of A per newton of friction resisting positive slip, 1/kg.
     pub a_slip_col: Vector<T>,
     /// The exact flows over `h` with their event quantities, as one product per step.
@@ -113,6 +119,9 @@ impl<T: Real> Model<T> {
         rho: 0.0,
         a_free: Matrix::from_array_storage(ArrayStorage([[T::ZERO; N]; N])),
         a_stick: Matrix::from_array_storage(ArrayStorage([[T::ZERO; N]; N])),
+        taylor_weights: [T::ONE; N],
+        growth_free: T::ZERO,
+        growth_stick: T::ZERO,
         a_slip_col: Vector::from_array_storage(ArrayStorage([[T::ZERO; N]; 1])),
         steps: StepMatrices::ZERO,
         r_stick: Vector::from_array_storage(ArrayStorage([[T::ZERO; N]; 1])),
@@ -238,6 +247,9 @@ impl<T: Real> Model<T> {
         for i in (0..N).filter(|&i| held(i)) {
             self.a_stick.row_mut(i).fill(T::zero());
         }
+        self.taylor_weights = series::weights(series::velocity_scale(&self.a_free));
+        self.growth_free = series::moving_norm(&self.a_free, &self.taylor_weights);
+        self.growth_stick = series::moving_norm(&self.a_stick, &self.taylor_weights);
         self.a_slip_col = Vector::zeros();
         self.a_slip_col[fv] = T::of(-1.0 / fm);
         self.r_stick = Vector::from(r_stick.map(T::of));
@@ -258,15 +270,14 @@ impl<T: Real> Model<T> {
         Ok(())
     }
 
-    /// Continuous-time matrix of a mode.
-    pub fn a(&self, mode: Mode) -> Matrix<T> {
+    /// The Taylor series of the mode's flow from `x` for |τ| ≤ `tau` (s), into `series`.
+    pub fn expand(&self, series: &mut Series<T>, mode: Mode, x: &[T; N], tau: T) {
+        let w = &self.taylor_weights;
         match mode {
-            Mode::Stick => self.a_stick,
+            Mode::Stick => series.expand(&self.a_stick, &[T::zero(); N], self.growth_stick, w, x, tau),
             _ => {
-                let mut a = self.a_free;
-                let col = a.column(ONE) + self.a_slip_col * (mode.sigma::<T>() * self.f_kin);
-                a.set_column(ONE, &col);
-                a
+                let friction = self.a_slip_col.data.0[0].map(|c| c * (mode.sigma::<T>() * self.f_kin));
+                series.expand(&self.a_free, &friction, self.growth_free, w, x, tau)
             }
         }
     }

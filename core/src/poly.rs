@@ -21,6 +21,17 @@ const BISECTIONS: usize = 64;
 /// Newton steps before bisection takes over (quadratic convergence needs about five).
 const NEWTON_STEPS: usize = 12;
 
+/// Where the line through (lo, v_lo) and (hi, v_hi) crosses zero, if inside (lo, hi), else
+/// the midpoint: the start of a root search.
+fn secant<T: Real>(lo: T, v_lo: T, hi: T, v_hi: T) -> T {
+    let t = lo + (hi - lo) * (v_lo / (v_lo - v_hi));
+    if t > lo && t < hi {
+        t
+    } else {
+        (lo + hi) * T::of(0.5)
+    }
+}
+
 impl<T: Real> Poly<T> {
     pub fn zero(n: usize) -> Self {
         Poly {
@@ -34,68 +45,97 @@ impl<T: Real> Poly<T> {
     #[inline]
     fn scale(&self, t: T) -> T {
         let at = t.abs();
-        let mut s = T::zero();
-        for k in (0..=self.n).rev() {
-            let (c, m) = (self.c[k].abs(), self.mag[k]);
-            s = s * at + if c > m { c } else { m };
-        }
-        s
+        let terms = self.c.iter().zip(&self.mag).take(self.n + 1).rev();
+        terms.fold(T::zero(), |s, (c, &m)| s * at + if c.abs() > m { c.abs() } else { m })
     }
 
     #[inline]
     pub fn eval(&self, t: T) -> T {
-        let mut v = T::zero();
-        for k in (0..=self.n).rev() {
-            v = v * t + self.c[k];
-        }
-        v
+        self.c.iter().take(self.n + 1).rev().fold(T::zero(), |v, &c| v * t + c)
     }
 
     /// Writes the derivative into `d`.
     pub fn derivative_into(&self, d: &mut Self) {
         d.n = self.n.saturating_sub(1);
-        for k in 1..=self.n {
-            d.c[k - 1] = self.c[k] * T::of(k as f64);
-            d.mag[k - 1] = self.mag[k] * T::of(k as f64);
+        let terms = self.c.iter().zip(&self.mag).enumerate().take(self.n + 1).skip(1);
+        for ((k, (&c, &m)), (dc, dm)) in terms.zip(d.c.iter_mut().zip(d.mag.iter_mut())) {
+            (*dc, *dm) = (c * T::of(k as f64), m * T::of(k as f64));
         }
     }
 
-    /// A value is "below zero" only beyond its own rounding error, so that a touch of zero
+    /// A value `v` at `t` is "below zero" only beyond its own rounding error, so that a touch of zero
     /// (a double root) does not invent a crossing.
-    fn below(&self, t: T) -> bool {
-        let v = self.eval(t);
+    fn below(&self, t: T, v: T) -> bool {
         // The scale only matters for a negative value (the rare case).
         v < T::zero() && v < -(T::EPS * T::of(32.0) * self.scale(t))
     }
 
-    /// The first τ in (0, tau] where the polynomial, non-negative at 0, falls below zero.
-    pub fn first_descent(&self, tau: T) -> Option<T> {
+    /// The values at the sample points 0, tau/8, …, tau: one Horner pass for all of them
+    /// (independent chains, so they run side by side).
+    #[inline]
+    fn samples(&self, tau: T) -> ([T; SAMPLES + 1], [T; SAMPLES + 1]) {
         let step = tau / T::of(SAMPLES as f64);
-        let mut lo = T::zero();
-        for i in 1..=SAMPLES {
-            let hi = if i == SAMPLES { tau } else { step * T::of(i as f64) };
-            if self.below(hi) {
-                return Some(self.boundary(lo, hi, |v| v < T::zero()));
+        let t: [T; SAMPLES + 1] = core::array::from_fn(|i| if i == SAMPLES { tau } else { step * T::of(i as f64) });
+        let mut v = [T::zero(); SAMPLES + 1];
+        for &c in self.c.iter().take(self.n + 1).rev() {
+            for i in 0..=SAMPLES {
+                v[i] = v[i] * t[i] + c;
             }
-            lo = hi;
         }
-        None
+        (t, v)
     }
 
-    /// Calls `f` with every sign change of the polynomial in (0, tau), in order.
+    /// The first τ in (0, tau] where the polynomial, non-negative at 0, falls below zero.
+    pub fn first_descent(&self, tau: T) -> Option<T> {
+        let (t, v) = self.samples(tau);
+        (1..=SAMPLES)
+            .find(|&i| self.below(t[i], v[i]))
+            .map(|i| self.boundary(t[i - 1], v[i - 1], t[i], v[i], |v| v < T::zero()))
+    }
+
+    /// Calls `f` with every sign change of the polynomial in (0, tau), in order, located to
+    /// about √ε·tau: enough for the extremum of its antiderivative, which is flat there
+    /// (an error δ in τ changes the extreme value by O(δ²)).
     pub fn for_each_sign_change(&self, tau: T, mut f: impl FnMut(T)) {
-        let step = tau / T::of(SAMPLES as f64);
-        let mut lo = T::zero();
-        let mut v_lo = self.eval(lo);
+        let (t, v) = self.samples(tau);
         for i in 1..=SAMPLES {
-            let hi = if i == SAMPLES { tau } else { step * T::of(i as f64) };
-            let v_hi = self.eval(hi);
-            if (v_lo < T::zero()) != (v_hi < T::zero()) {
-                let neg_at_lo = v_lo < T::zero();
-                f(self.boundary(lo, hi, |v| (v < T::zero()) != neg_at_lo));
+            if (v[i - 1] < T::zero()) != (v[i] < T::zero()) {
+                f(self.sign_change(t[i - 1], v[i - 1], t[i], v[i], tau * T::SQRT_EPS));
             }
-            lo = hi;
-            v_lo = v_hi;
+        }
+    }
+
+    /// The sign change between `lo` and `hi` (values `v_lo`, `v_hi` of opposite signs) to
+    /// within `tol`.
+    fn sign_change(&self, mut lo: T, v_lo: T, mut hi: T, v_hi: T, tol: T) -> T {
+        let neg_at_lo = v_lo < T::zero();
+        let mut t = secant(lo, v_lo, hi, v_hi);
+        for _ in 0..NEWTON_STEPS + BISECTIONS {
+            let next = self.narrow(t, &mut lo, &mut hi, |v| (v < T::zero()) != neg_at_lo);
+            let moved = (next - t).abs();
+            t = next;
+            if moved <= tol || hi - lo <= tol {
+                break;
+            }
+        }
+        t
+    }
+
+    /// One Newton step from `t` kept inside the bracket [lo, hi], which `t` first narrows:
+    /// the next point (the bracket's midpoint when Newton leaves it).
+    #[inline]
+    fn narrow(&self, t: T, lo: &mut T, hi: &mut T, crossed: impl Fn(T) -> bool) -> T {
+        let (v, d) = self.eval_with_slope(t);
+        if crossed(v) {
+            *hi = t;
+        } else {
+            *lo = t;
+        }
+        let next = t - v / d;
+        if next > *lo && next < *hi {
+            next
+        } else {
+            (*lo + *hi) * T::of(0.5)
         }
     }
 
@@ -103,33 +143,23 @@ impl<T: Real> Poly<T> {
     #[inline]
     fn eval_with_slope(&self, t: T) -> (T, T) {
         let (mut v, mut d) = (T::zero(), T::zero());
-        for k in (0..=self.n).rev() {
+        for &c in self.c.iter().take(self.n + 1).rev() {
             d = d * t + v;
-            v = v * t + self.c[k];
+            v = v * t + c;
         }
         (v, d)
     }
 
-    /// The boundary between `!crossed(p(lo))` and `crossed(p(hi))`, to an ulp: the smallest
-    /// point found on the crossed side. Newton steps kept inside the bracket find the root in a
-    /// few evaluations; two probes a few ulps either side then tighten the bracket, and
-    /// bisection (from wherever the bracket is) finishes it, so the answer is as sharp as
-    /// plain bisection's in a fraction of its 64 evaluations.
-    fn boundary(&self, mut lo: T, mut hi: T, crossed: impl Fn(T) -> bool) -> T {
-        let mut t = (lo + hi) * T::of(0.5);
+    /// The boundary between `!crossed(p(lo))` and `crossed(p(hi))` (values `v_lo`, `v_hi`), to
+    /// an ulp: the smallest point found on the crossed side. Newton steps from the secant
+    /// point, kept inside the bracket, find the root in a few evaluations; two probes a few
+    /// ulps either side then tighten the bracket, and bisection (from wherever the bracket is)
+    /// finishes it, so the answer is as sharp as plain bisection's in a fraction of its 64
+    /// evaluations.
+    fn boundary(&self, mut lo: T, v_lo: T, mut hi: T, v_hi: T, crossed: impl Fn(T) -> bool) -> T {
+        let mut t = secant(lo, v_lo, hi, v_hi);
         for _ in 0..NEWTON_STEPS {
-            let (v, d) = self.eval_with_slope(t);
-            if crossed(v) {
-                hi = t;
-            } else {
-                lo = t;
-            }
-            let next = t - v / d;
-            let next = if next > lo && next < hi {
-                next
-            } else {
-                (lo + hi) * T::of(0.5)
-            };
+            let next = self.narrow(t, &mut lo, &mut hi, &crossed);
             let converged = (next - t).abs() <= T::EPS * T::of(4.0) * t.abs();
             t = next;
             if converged {

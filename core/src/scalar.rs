@@ -9,8 +9,9 @@ pub trait Real: RealField + Copy + Default + core::fmt::Debug + 'static {
     /// Number of Taylor terms that bring the truncation error of the flow below this
     /// type's rounding for ρ·τ ≤ 1/2 (0.5^k/k! < ε/8).
     const TAYLOR_TERMS: usize;
-    /// Machine epsilon.
+    /// Machine epsilon, and about its square root (a power of two).
     const EPS: Self;
+    const SQRT_EPS: Self;
     /// 0 and 1 for constant expressions (`T::zero()` is not `const`).
     const ZERO: Self;
     const ONE: Self;
@@ -24,6 +25,7 @@ pub trait Real: RealField + Copy + Default + core::fmt::Debug + 'static {
 impl Real for f64 {
     const TAYLOR_TERMS: usize = 18;
     const EPS: Self = f64::EPSILON;
+    const SQRT_EPS: Self = 1.0 / 67_108_864.0; // 2^-26
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
     const NAME: &'static str = "f64";
@@ -44,6 +46,7 @@ impl Real for f64 {
 impl Real for f32 {
     const TAYLOR_TERMS: usize = 10;
     const EPS: Self = f32::EPSILON;
+    const SQRT_EPS: Self = 1.0 / 4096.0; // 2^-12
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
     const NAME: &'static str = "f32";

@@ -5,6 +5,7 @@ use crate::outputs::Outputs;
 use crate::params::{Excitation, FrictionLaw, ParamError, Params};
 use crate::poly::Poly;
 use crate::scalar::Real;
+use crate::series::Series;
 use crate::step_matrix::{MOVING, QDOT_END, QDOT_START, Q_END, Q_START};
 use serde::{Deserialize, Serialize};
 
@@ -512,7 +513,8 @@ impl<T: Real> Simulator<T> {
         if tau == self.model.h && !self.s.just_switched && !quiet_tried && self.quiet_step(watch) {
             return (tau, None);
         }
-        self.taylor_segment(&Vector::from(self.s.x), tau, watch)
+        let x = self.s.x;
+        self.taylor_segment(&x, tau, watch)
     }
 
     /// Takes a whole internal step by the step product if it provably crosses no transition
@@ -540,8 +542,9 @@ impl<T: Real> Simulator<T> {
             return false;
         }
         let base = self.base_motion(x0, &x1, h);
-        if self.may_exceed_peak(x0, &x1, h, base) {
-            return false;
+        let reach = self.peaks_in_reach(x0, &x1, h, base);
+        if reach != [false; 3] {
+            self.s.peak = self.peaks_over_step(x0, reach);
         }
         self.accept_with_base(y[m.fz], &x1, h, base[1]);
         true
@@ -567,19 +570,21 @@ impl<T: Real> Simulator<T> {
         }
     }
 
-    /// Could |x1|, |x2| or |x1 − x2| reach beyond its running peak inside the step? Only where
-    /// its velocity changes sign, and only if the endpoint values plus a generous bulge
-    /// (τ·(|v0| + |v1|); the velocity passes through zero in between) reach the peak.
-    fn may_exceed_peak(&self, x0: &[T; N], x1: &[T; N], tau: T, base: [(T, T); 2]) -> bool {
+    /// Which of |x1|, |x2| and |x1 − x2| could reach beyond its running peak inside the step?
+    /// Only one whose velocity changes sign, and only if the endpoint values plus a generous
+    /// bulge (τ·(|v0| + |v1|); the velocity passes through zero in between) reach the peak.
+    fn peaks_in_reach(&self, x0: &[T; N], x1: &[T; N], tau: T, base: [(T, T); 2]) -> [bool; 3] {
         let [(u0, vb0), (u1, vb1)] = base;
         let beyond = |q0: T, d0: T, q1: T, d1: T, peak: T| {
             ((d0 < T::zero()) != (d1 < T::zero())) && greater(q0.abs(), q1.abs()) + tau * (d0.abs() + d1.abs()) >= peak
         };
         let p = &self.s.peak;
-        beyond(x0[Z1] + u0, x0[V1] + vb0, x1[Z1] + u1, x1[V1] + vb1, p[0])
-            || (self.model.params.dofs() == 2
-                && (beyond(x0[Z2] + u0, x0[V2] + vb0, x1[Z2] + u1, x1[V2] + vb1, p[1])
-                    || beyond(x0[Z1] - x0[Z2], x0[V1] - x0[V2], x1[Z1] - x1[Z2], x1[V1] - x1[V2], p[2])))
+        let two = self.model.params.dofs() == 2;
+        [
+            beyond(x0[Z1] + u0, x0[V1] + vb0, x1[Z1] + u1, x1[V1] + vb1, p[0]),
+            two && beyond(x0[Z2] + u0, x0[V2] + vb0, x1[Z2] + u1, x1[V2] + vb1, p[1]),
+            two && beyond(x0[Z1] - x0[Z2], x0[V1] - x0[V2], x1[Z1] - x1[Z2], x1[V1] - x1[V2], p[2]),
+        ]
     }
 
     /// Takes the segment's end state: friction work, external base motion, peaks.
@@ -617,124 +622,24 @@ impl<T: Real> Simulator<T> {
     /// extrema of |x1|, |x2| inside it.
     // Out of line: its frame (19 state vectors, two polynomials) stays off the quiet path's stack.
     #[inline(never)]
-    fn taylor_segment(&mut self, x: &Vector<T>, tau: T, watch: bool) -> (T, Option<Event<T>>) {
-        let a = self.model.a(self.s.mode);
-        let mut u = [Vector::<T>::zeros(); crate::scalar::MAX_TAYLOR_TERMS + 1];
-        u[0] = *x;
-        // Terms until the tail is provably below rounding: with ν = ‖A‖∞·τ, every later term is at
-        // most ν/(k+1) times the one before, so the tail after term k is below s_k·ν/(k+1−ν),
-        // s_k = ‖u_k‖∞·τ^k. Short steps need far fewer than TAYLOR_TERMS (about 9 in f64 for
-        // the paper's 1000 steps a pulse).
-        let nu = a
-            .row_iter()
-            .map(|r| r.iter().fold(T::zero(), |acc, v| acc + v.abs()))
-            .fold(T::zero(), T::max)
-            * tau;
-        let floor = T::EPS / T::of(8.0) * x.amax();
-        let mut n = T::TAYLOR_TERMS;
-        let mut tau_k = T::one();
-        for k in 1..=T::TAYLOR_TERMS {
-            u[k] = (a * u[k - 1]) / T::of(k as f64);
-            tau_k *= tau;
-            let bound = T::of(k as f64 + 1.0) - nu;
-            if k >= 2 && bound > T::zero() && u[k].amax() * tau_k * nu <= floor * bound {
-                n = k;
-                break;
-            }
-        }
-        let row = |e: &Vector<T>, konst: T| {
-            let mut p = Poly::zero(n);
-            let e_abs = e.abs();
-            for k in 0..=n {
-                p.c[k] = dot(e, &u[k]);
-                p.mag[k] = e_abs.dot(&u[k].abs());
-            }
-            p.c[0] += konst;
-            p.mag[0] += konst.abs();
-            p
+    fn taylor_segment(&mut self, x: &[T; N], tau: T, watch: bool) -> (T, Option<Event<T>>) {
+        let from = self.s.mode;
+        let mut series = Series::EMPTY;
+        self.model.expand(&mut series, from, x, tau);
+        let event_at = if watch {
+            self.first_transition(&series, tau)
+        } else {
+            None
         };
-        let m = &self.model;
-        let mut event_at: Option<T> = None;
-        if watch {
-            let mut rows = [(Vector::<T>::zeros(), T::zero()); 2];
-            let count = match self.s.mode {
-                Mode::SlipPos | Mode::SlipNeg => {
-                    rows[0].0[m.fv] = self.s.mode.sigma::<T>();
-                    1
-                }
-                Mode::Stick => {
-                    rows[0] = (-m.r_stick, m.f_static);
-                    rows[1] = (m.r_stick, m.f_static);
-                    2
-                }
-                Mode::Free => 0,
-            };
-            for (e, konst) in rows.iter().take(count) {
-                let mut p = row(e, *konst);
-                if self.s.just_switched {
-                    // Grazing restart: the event value is zero (and, with Fs = F, so is its
-                    // slope); rounding must neither start below zero nor dive at once.
-                    p.c[0] = p.c[0].max(T::zero());
-                    if p.c[0] == T::zero() {
-                        p.c[1] = p.c[1].max(T::zero());
-                    }
-                }
-                if let Some(r) = p.first_descent(tau) {
-                    event_at = Some(event_at.map_or(r, |e: T| e.min(r)));
-                }
-            }
-        }
         let t_stop = event_at.unwrap_or(tau);
-
-        // Extrema of x1, x2 (with the base) and of x1 − x2 within [0, t_stop], located on the
-        // flow's polynomials; two polynomial buffers serve all three (the firmware's stack).
-        let pulse = m.params.excitation == Excitation::VersedSine;
-        let (ub, vb, c0, s0) = (self.s.ub, self.s.vb, x[HC], x[HS]);
-        let base = |k: usize| match (pulse, k) {
-            (true, _) if self.s.pulse_active => m.half_u * (u[k][ONE] - u[k][HC]),
-            (true, _) => T::zero(),
-            (false, 0) => ub,
-            (false, 1) => vb,
-            (false, 2) => c0 * T::of(0.5),
-            (false, 3) => s0 / T::of(6.0),
-            (false, _) => T::zero(),
-        };
-        let mut peaks = self.s.peak;
-        let (mut p, mut d) = (Poly::zero(n), Poly::zero(n));
-        let two = m.params.dofs() == 2;
-        for (i, quantity) in [(0, (Z1, None)), (1, (Z2, None)), (2, (Z1, Some(Z2)))]
-            .iter()
-            .take(if two { 3 } else { 1 })
-        {
-            for k in 0..=n {
-                p.c[k] = match quantity.1 {
-                    None => u[k][quantity.0] + base(k),
-                    Some(minus) => u[k][quantity.0] - u[k][minus],
-                };
-            }
-            let peak = &mut peaks[*i];
-            // Σ|c_k|·t^k bounds |p| on [0, t_stop]: below the running peak, no extremum can
-            // matter (enlarged by far more than its rounding, so rounding never skips one).
-            let bound = (0..=n).rev().fold(T::zero(), |acc, k| acc * t_stop + p.c[k].abs());
-            if bound * (T::one() + T::EPS * T::of(64.0)) < *peak {
-                continue;
-            }
-            p.derivative_into(&mut d);
-            d.for_each_sign_change(t_stop, |r| *peak = peak.max(p.eval(r).abs()));
-        }
-        self.s.peak = peaks;
-
-        let mut xn = u[n];
-        for k in (0..n).rev() {
-            xn = xn * t_stop + u[k];
-        }
+        self.s.peak = self.peaks_through(&series, t_stop, [true; 3]);
+        let mut xn = series.state_at(t_stop);
         xn[ONE] = T::one();
-        if !self.s.pulse_active && m.params.excitation == Excitation::VersedSine {
+        if !self.s.pulse_active && self.model.params.excitation == Excitation::VersedSine {
             xn[HC] = T::zero();
             xn[HS] = T::zero();
         }
-        let from = self.s.mode;
-        self.accept(&(*x).into(), &xn.into(), t_stop);
+        self.accept(x, &xn, t_stop);
         match event_at {
             None => (tau, None),
             Some(_) => {
@@ -757,6 +662,118 @@ impl<T: Real> Simulator<T> {
                 (t_stop, Some(self.switch(from, to, self.s.t + t_stop)))
             }
         }
+    }
+
+    /// The first time within the series' segment of `tau` (s) at which the mode's event
+    /// quantity (slip velocity; the force margins Fs ∓ f_req while stuck) falls below zero.
+    // Out of line, one polynomial for all quantities: the firmware's stack.
+    #[inline(never)]
+    fn first_transition(&self, series: &Series<T>, tau: T) -> Option<T> {
+        let m = &self.model;
+        let (u, n) = (&series.u, series.n);
+        let grazing = self.s.just_switched;
+        let descent = |p: &mut Poly<T>| {
+            if grazing {
+                // Grazing restart: the event value is zero (and, with Fs = F, so is its
+                // slope); rounding must neither start below zero nor dive at once.
+                p.c[0] = p.c[0].max(T::zero());
+                if p.c[0] == T::zero() {
+                    p.c[1] = p.c[1].max(T::zero());
+                }
+            }
+            p.first_descent(tau)
+        };
+        let mut p = Poly::zero(n);
+        match self.s.mode {
+            Mode::SlipPos | Mode::SlipNeg => {
+                let (sg, fv) = (self.s.mode.sigma::<T>(), m.fv);
+                for (k, u) in u.iter().enumerate().take(n + 1) {
+                    p.c[k] = sg * u[fv];
+                    p.mag[k] = u[fv].abs();
+                }
+                descent(&mut p)
+            }
+            Mode::Stick => {
+                let r = &m.r_stick.data.0[0];
+                // Fs + sign·f_req, for sign −1 and +1.
+                let mut margin = |sign: T| {
+                    for (k, u) in u.iter().enumerate().take(n + 1) {
+                        let (c, mag) = (0..N).fold((T::zero(), T::zero()), |(c, mag), j| {
+                            (c + r[j] * u[j], mag + r[j].abs() * u[j].abs())
+                        });
+                        (p.c[k], p.mag[k]) = (sign * c, mag);
+                    }
+                    p.c[0] += m.f_static;
+                    p.mag[0] += m.f_static.abs();
+                    descent(&mut p)
+                };
+                match (margin(-T::one()), margin(T::one())) {
+                    (Some(a), Some(b)) => Some(a.min(b)),
+                    (a, b) => a.or(b),
+                }
+            }
+            Mode::Free => None,
+        }
+    }
+
+    /// The running peaks raised by the extrema of |x1|, |x2| (with the base) and |x1 − x2|
+    /// (those `which` selects) within [0, t_stop] of the series' segment.
+    #[inline(never)]
+    fn peaks_through(&self, series: &Series<T>, t_stop: T, which: [bool; 3]) -> [T; 3] {
+        let m = &self.model;
+        let (u, n) = (&series.u, series.n);
+        let pulse = m.params.excitation == Excitation::VersedSine;
+        let (ub, vb, c0, s0) = (self.s.ub, self.s.vb, u[0][HC], u[0][HS]);
+        let base = |k: usize| match (pulse, k) {
+            (true, _) if self.s.pulse_active => m.half_u * (u[k][ONE] - u[k][HC]),
+            (true, _) => T::zero(),
+            (false, 0) => ub,
+            (false, 1) => vb,
+            (false, 2) => c0 * T::of(0.5),
+            (false, 3) => s0 / T::of(6.0),
+            (false, _) => T::zero(),
+        };
+        let mut peaks = self.s.peak;
+        // Two polynomial buffers serve all three quantities (the firmware's stack).
+        let (mut p, mut d) = (Poly::zero(n), Poly::zero(n));
+        let quantities = if m.params.dofs() == 2 { 3 } else { 1 };
+        for (i, (peak, _)) in peaks
+            .iter_mut()
+            .zip(which)
+            .enumerate()
+            .take(quantities)
+            .filter(|(_, (_, w))| *w)
+        {
+            for (k, (c, u)) in p.c.iter_mut().zip(u).enumerate().take(n + 1) {
+                *c = match i {
+                    0 => u[Z1] + base(k),
+                    1 => u[Z2] + base(k),
+                    _ => u[Z1] - u[Z2],
+                };
+            }
+            // Σ|c_k|·t^k bounds |p| on [0, t_stop]: below the running peak, no extremum can
+            // matter (enlarged by far more than its rounding, so rounding never skips one).
+            let bound =
+                p.c.iter()
+                    .take(n + 1)
+                    .rev()
+                    .fold(T::zero(), |acc, c| acc * t_stop + c.abs());
+            if bound * (T::one() + T::EPS * T::of(64.0)) < *peak {
+                continue;
+            }
+            p.derivative_into(&mut d);
+            d.for_each_sign_change(t_stop, |r| *peak = peak.max(p.eval(r).abs()));
+        }
+        peaks
+    }
+
+    /// [`Self::peaks_through`] a whole quiet step from `x0`: the step product gives the end,
+    /// the series only the extrema.
+    #[inline(never)]
+    fn peaks_over_step(&self, x0: &[T; N], which: [bool; 3]) -> [T; 3] {
+        let mut series = Series::EMPTY;
+        self.model.expand(&mut series, self.s.mode, x0, self.model.h);
+        self.peaks_through(&series, self.model.h, which)
     }
 
     /// Enters mode `to` at time `time` (s) and counts the transition.
@@ -804,6 +821,8 @@ impl<T: Real> Simulator<T> {
     }
 
     /// Smoothed friction laws: classical RK4 with sub-steps short enough for their stiffness.
+    // Out of line: its stages stay off the stack of the exact law's segments.
+    #[inline(never)]
     fn rk4(&mut self, tau: T) {
         let m = &self.model;
         let stiff = crate::model::smoothed_stiffness(&m.params);

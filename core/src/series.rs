@@ -1,0 +1,136 @@
+//! The Taylor expansion of a mode's exact flow over part of a step, x(τ) = Σ u_k τ^k with
+//! u_k = A^k x / k!: the terms, the polynomial of a quantity of the state, the state at a time.
+
+use crate::model::{Matrix, N, ONE, V1, V2, Z1, Z2};
+use crate::scalar::{Real, MAX_TAYLOR_TERMS};
+
+/// 1/k: the factorials by multiplication (a division per term and state costs more than
+/// the whole matrix–vector product).
+const INVERSE: [f64; MAX_TAYLOR_TERMS + 1] = {
+    let mut inv = [1.0; MAX_TAYLOR_TERMS + 1];
+    let mut k = 2;
+    while k <= MAX_TAYLOR_TERMS {
+        inv[k] = 1.0 / k as f64;
+        k += 1;
+    }
+    inv
+};
+
+/// The moving states: all but the constant `ONE` (last), which no mode changes.
+const MOVING: usize = ONE;
+
+/// The scale of the velocities against the displacements, √(largest row sum of the
+/// stiffness block), 1/s: in the units D = diag(1, 1, s, s, 1, 1, 1) a term's growth rate
+/// ‖D⁻¹AD‖∞ is near the fastest natural frequency, where the plain ‖A‖∞ is up to ω² (k̂ = 250:
+/// 5000/s against 71/s), far too loose a bound to stop the series early.
+pub fn velocity_scale<T: Real>(a: &Matrix<T>) -> T {
+    let stiffness = [V1, V2]
+        .iter()
+        .map(|&i| a[(i, Z1)].abs() + a[(i, Z2)].abs())
+        .fold(T::zero(), |acc, v| if v > acc { v } else { acc });
+    if stiffness > T::zero() {
+        stiffness.sqrt()
+    } else {
+        T::one()
+    }
+}
+
+/// The weights 1/d_i of the scaled norm ‖x‖_D = max |x_i|/d_i (velocities by 1/s).
+pub fn weights<T: Real>(scale: T) -> [T; N] {
+    core::array::from_fn(|i| if i == V1 || i == V2 { T::one() / scale } else { T::one() })
+}
+
+/// ‖D⁻¹AD‖∞ over the moving states (rows and columns but `ONE`): the growth rate of every
+/// term after the first in the norm of [`weights`], since u_k[ONE] = 0 for k ≥ 1 (1/s).
+pub fn moving_norm<T: Real>(a: &Matrix<T>, weights: &[T; N]) -> T {
+    (0..MOVING)
+        .map(|i| (0..MOVING).fold(T::zero(), |acc, j| acc + a[(i, j)].abs() * weights[i] / weights[j]))
+        .fold(T::zero(), |acc, v| if v > acc { v } else { acc })
+}
+
+pub struct Series<T: Real> {
+    /// u[k] = A^k x / k!, k = 0..=n.
+    pub u: [[T; N]; MAX_TAYLOR_TERMS + 1],
+    /// Highest term kept.
+    pub n: usize,
+}
+
+/// ‖v‖_D.
+fn norm<T: Real>(v: &[T; N], weights: &[T; N]) -> T {
+    (0..N).fold(T::zero(), |acc, i| {
+        let x = v[i].abs() * weights[i];
+        if x > acc {
+            x
+        } else {
+            acc
+        }
+    })
+}
+
+impl<T: Real> Series<T> {
+    /// Storage for [`Series::expand`].
+    pub const EMPTY: Self = Series {
+        u: [[T::ZERO; N]; MAX_TAYLOR_TERMS + 1],
+        n: 0,
+    };
+
+    /// The expansion from `x` under `a` for |τ| ≤ `tau` (s), with as few terms as a rigorous
+    /// tail bound allows: in the norm of `weights`, with ν = `growth`·τ (`growth` =
+    /// [`moving_norm`] of `a`), every later term is at most ν/(k+1) times the one before, so
+    /// the tail after term k is below s_k·ν/(k+1−ν), s_k = ‖u_k‖_D·τ^k; it stops once that
+    /// is below an eighth of an ulp of ‖x‖_D.
+    /// `a` has no constant column: `constant` (the friction) is that column.
+    /// In place: the caller's frame holds the one copy (the firmware's stack); out of line:
+    /// one copy of the code.
+    #[inline(never)]
+    pub fn expand(&mut self, a: &Matrix<T>, constant: &[T; N], growth: T, weights: &[T; N], x: &[T; N], tau: T) {
+        let cols = &a.data.0;
+        let s = self;
+        s.n = T::TAYLOR_TERMS;
+        s.u[0] = *x;
+        s.u[1] = [T::zero(); N];
+        // u_1 = A x, the only term the constant column reaches.
+        for j in 0..MOVING {
+            for i in 0..MOVING {
+                s.u[1][i] += cols[j][i] * x[j];
+            }
+        }
+        for i in 0..MOVING {
+            s.u[1][i] += constant[i] * x[ONE];
+        }
+        let nu = growth * tau;
+        let floor = T::EPS / T::of(8.0) * norm(x, weights);
+        let mut tau_k = tau;
+        for k in 2..=T::TAYLOR_TERMS {
+            // Two partial sums halve the dependency chain of the product.
+            let (prev, mut even, mut odd) = (s.u[k - 1], [T::zero(); MOVING], [T::zero(); MOVING]);
+            for j in 0..MOVING / 2 {
+                for i in 0..MOVING {
+                    even[i] += cols[2 * j][i] * prev[2 * j];
+                    odd[i] += cols[2 * j + 1][i] * prev[2 * j + 1];
+                }
+            }
+            let inv = T::of(INVERSE[k]);
+            for i in 0..MOVING {
+                s.u[k][i] = (even[i] + odd[i]) * inv;
+            }
+            tau_k *= tau;
+            let bound = T::of(k as f64 + 1.0) - nu;
+            if bound > T::zero() && norm(&s.u[k], weights) * tau_k * nu <= floor * bound {
+                s.n = k;
+                break;
+            }
+        }
+    }
+
+    /// The state after `t` (s).
+    pub fn state_at(&self, t: T) -> [T; N] {
+        let mut x = [T::zero(); N];
+        for u in self.u.iter().take(self.n + 1).rev() {
+            for i in 0..N {
+                x[i] = x[i] * t + u[i];
+            }
+        }
+        x
+    }
+}
