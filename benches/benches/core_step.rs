@@ -13,15 +13,30 @@ fn params(configuration: f64) -> Params {
     p
 }
 
-/// A simulator parked in the free-vibration phase, sliding, far from any transition.
+/// Steps measured per iteration of the per-step benchmark.
+const STEPS: usize = 100;
+
+/// A simulator parked in the free-vibration phase, sliding, with no transition in the next
+/// [`STEPS`] steps (checked here: the first transitions fall at steps 1269 and 1271 (two-DOF),
+/// 1238 (one-DOF), the next ones after 1700).
 fn sliding<T: Real>(configuration: f64) -> Simulator<T> {
     let mut p = params(configuration);
     p.set("F", 0.5).unwrap();
     let tp = p.effective_pulse_duration();
     let mut sim = Simulator::<T>::new(&p, tp / 1000.0).unwrap();
-    for _ in 0..1200 {
+    for _ in 0..1300 {
         sim.step();
     }
+    let mut probe = sim.clone();
+    let before = probe.outputs().events;
+    for _ in 0..STEPS {
+        probe.step();
+    }
+    assert_eq!(
+        probe.outputs().events,
+        before,
+        "the parked stretch must be free of transitions"
+    );
     sim
 }
 
@@ -30,7 +45,7 @@ fn step<T: Real>(c: &mut Criterion, label: &str, configuration: f64) {
         b.iter_batched_ref(
             || sliding::<T>(configuration),
             |sim| {
-                for _ in 0..100 {
+                for _ in 0..STEPS {
                     sim.step();
                 }
                 black_box(sim.outputs().x1)
