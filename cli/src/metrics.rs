@@ -170,8 +170,8 @@ impl Runner {
     }
 }
 
-/// Runs a simulator at rest at t = 0 to `duration` (s) by its internal step. After every step
-/// it reads a1 alone (`Simulator::a1`, bit for bit `outputs().a1`), not all the outputs.
+/// Runs a simulator at rest at t = 0 to `duration` (s) by its internal step (the input, if
+/// external, is held at 0). After every step it reads a1 alone (`Simulator::a1`, bit for bit `outputs().a1`), not all the outputs.
 fn simulate(sim: &mut Simulator<f64>, duration: f64) -> Result<RunMetrics> {
     let h = sim.internal_step();
     let steps = (duration / h).round().max(1.0) as u64;
@@ -186,7 +186,7 @@ fn simulate(sim: &mut Simulator<f64>, duration: f64) -> Result<RunMetrics> {
                 sim.advance(rest, 0.0, 0.0).map_err(|e| anyhow!("{e}"))?;
             }
         } else {
-            sim.advance(h, 0.0, 0.0).map_err(|e| anyhow!("{e}"))?;
+            sim.step_internal();
         }
         let a = sim.a1();
         peak_a1 = peak_a1.max(a.abs());

@@ -337,15 +337,27 @@ impl<T: Real> Simulator<T> {
     /// One step of the length given to [`Simulator::new`], with the versed-sine pulse or the
     /// held external input.
     pub fn step(&mut self) {
-        // Nothing to validate for the pulse or an input held since the last step.
+        self.step_by(self.model.step);
+    }
+
+    /// One internal step ([`Simulator::internal_step`]) like [`Simulator::step`]: for a caller
+    /// that reads every internal step of a longer step (a sweep's acceleration figures).
+    pub fn step_internal(&mut self) {
+        self.step_by(self.model.h);
+    }
+
+    /// [`Simulator::advance`] by `dt` (s), a multiple of the internal step, with nothing to
+    /// validate: the pulse, or an input held since the last step.
+    #[inline]
+    fn step_by(&mut self, dt: T) {
         let held = self.model.params.excitation == Excitation::VersedSine || self.s.x[HS] == T::zero();
         if !held {
             let a = self.s.x[HC];
-            let _ = self.advance(self.model.step, a, a);
+            let _ = self.advance(dt, a, a);
         } else {
-            let quiet = self.try_quiet_step(self.model.step);
+            let quiet = self.try_quiet_step(dt);
             if quiet != Quiet::Taken {
-                let _ = self.advance_by_segments(self.model.step, false, quiet == Quiet::Refused);
+                let _ = self.advance_by_segments(dt, false, quiet == Quiet::Refused);
             }
         }
     }
