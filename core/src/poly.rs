@@ -41,17 +41,45 @@ impl<T: Real> Poly<T> {
         }
     }
 
+    /// Σ a(k)·t^k, k = 0..=n, as E(t²) + t·O(t²) over the even and the odd terms: two
+    /// Horner chains of half the length (a root search evaluates one point after another, so
+    /// its time is the chain's latency).
+    #[inline(always)]
+    fn sum(&self, t: T, a: impl Fn(usize) -> T) -> T {
+        let (n, t2) = (self.n.min(MAX_TAYLOR_TERMS), t * t);
+        let (mut even, mut odd) = (T::zero(), T::zero());
+        for j in (0..=n / 2).rev() {
+            even = even * t2 + a(2 * j);
+            if 2 * j < n {
+                odd = odd * t2 + a(2 * j + 1);
+            }
+        }
+        even + t * odd
+    }
+
+    /// The coefficient `k` (0 past the end).
+    #[inline(always)]
+    fn coef(&self, k: usize) -> T {
+        self.c.get(k).copied().unwrap_or(T::zero())
+    }
+
     /// The sum of the terms' magnitudes at `t` (the scale of the value's rounding error).
     #[inline]
     fn scale(&self, t: T) -> T {
-        let at = t.abs();
-        let terms = self.c.iter().zip(&self.mag).take(self.n + 1).rev();
-        terms.fold(T::zero(), |s, (c, &m)| s * at + if c.abs() > m { c.abs() } else { m })
+        let term = |k: usize| {
+            let (c, m) = (self.coef(k).abs(), self.mag.get(k).copied().unwrap_or(T::zero()));
+            if c > m {
+                c
+            } else {
+                m
+            }
+        };
+        self.sum(t.abs(), term)
     }
 
     #[inline]
     pub fn eval(&self, t: T) -> T {
-        self.c.iter().take(self.n + 1).rev().fold(T::zero(), |v, &c| v * t + c)
+        self.sum(t, |k| self.coef(k))
     }
 
     /// Writes the derivative into `d`.
@@ -111,7 +139,7 @@ impl<T: Real> Poly<T> {
         let neg_at_lo = v_lo < T::zero();
         let mut t = secant(lo, v_lo, hi, v_hi);
         for _ in 0..NEWTON_STEPS + BISECTIONS {
-            let next = self.narrow(t, &mut lo, &mut hi, |v| (v < T::zero()) != neg_at_lo);
+            let (next, _) = self.narrow(t, &mut lo, &mut hi, |v| (v < T::zero()) != neg_at_lo);
             let moved = (next - t).abs();
             t = next;
             if moved <= tol || hi - lo <= tol {
@@ -122,47 +150,57 @@ impl<T: Real> Poly<T> {
     }
 
     /// One Newton step from `t` kept inside the bracket [lo, hi], which `t` first narrows:
-    /// the next point (the bracket's midpoint when Newton leaves it).
+    /// the next point (the bracket's midpoint when Newton leaves it), and the slope at `t`.
     #[inline]
-    fn narrow(&self, t: T, lo: &mut T, hi: &mut T, crossed: impl Fn(T) -> bool) -> T {
+    fn narrow(&self, t: T, lo: &mut T, hi: &mut T, crossed: impl Fn(T) -> bool) -> (T, T) {
         let (v, d) = self.eval_with_slope(t);
         if crossed(v) {
             *hi = t;
         } else {
             *lo = t;
         }
+        // Inclusive: a converged step lands on `t`, which is now an end of the bracket.
         let next = t - v / d;
-        if next > *lo && next < *hi {
-            next
+        if next >= *lo && next <= *hi {
+            (next, d)
         } else {
-            (*lo + *hi) * T::of(0.5)
+            ((*lo + *hi) * T::of(0.5), d)
         }
     }
 
     /// Value and first derivative (Horner).
     #[inline]
     fn eval_with_slope(&self, t: T) -> (T, T) {
-        let (mut v, mut d) = (T::zero(), T::zero());
-        for &c in self.c.iter().take(self.n + 1).rev() {
-            d = d * t + v;
-            v = v * t + c;
-        }
-        (v, d)
+        // Degree n − 1: the last term of the sum is 0.
+        let slope = |k: usize| {
+            if k < self.n {
+                self.coef(k + 1) * T::of((k + 1) as f64)
+            } else {
+                T::zero()
+            }
+        };
+        (self.eval(t), self.sum(t, slope))
     }
 
     /// The boundary between `!crossed(p(lo))` and `crossed(p(hi))` (values `v_lo`, `v_hi`), to
-    /// an ulp: the smallest point found on the crossed side. Newton steps from the secant
-    /// point, kept inside the bracket, find the root in a few evaluations; two probes a few
-    /// ulps either side then tighten the bracket, and bisection (from wherever the bracket is)
-    /// finishes it, so the answer is as sharp as plain bisection's in a fraction of its 64
-    /// evaluations.
+    /// an ulp, or to the band where rounding decides the sign where that is wider: the
+    /// smallest point found on the crossed side. Newton steps from the secant point, kept
+    /// inside the bracket, find the root in a few evaluations; two probes a few ulps either
+    /// side then tighten the bracket, and bisection (from wherever the bracket is) finishes it.
     fn boundary(&self, mut lo: T, v_lo: T, mut hi: T, v_hi: T, crossed: impl Fn(T) -> bool) -> T {
         let mut t = secant(lo, v_lo, hi, v_hi);
-        for _ in 0..NEWTON_STEPS {
-            let next = self.narrow(t, &mut lo, &mut hi, &crossed);
-            let converged = (next - t).abs() <= T::EPS * T::of(4.0) * t.abs();
+        // Width of the rounding band about the root, 2ε·scale / |p'| (from the second
+        // step on): where terms cancel (Fs − f_req near a touch) it spans many ulps of τ, and
+        // Newton's steps and bisection inside it only chase rounding.
+        let mut band = T::zero();
+        for i in 0..NEWTON_STEPS {
+            let (next, slope) = self.narrow(t, &mut lo, &mut hi, &crossed);
+            if i == 1 {
+                band = T::EPS * T::of(2.0) * self.scale(t) / slope.abs();
+            }
+            let step = (next - t).abs();
             t = next;
-            if converged {
+            if step <= T::EPS * T::of(4.0) * t.abs() || step <= band {
                 let delta = T::EPS * T::of(8.0) * t.abs();
                 let (a, b) = (t - delta, t + delta);
                 if a > lo && !crossed(self.eval(a)) {
@@ -176,7 +214,7 @@ impl<T: Real> Poly<T> {
         }
         for _ in 0..BISECTIONS {
             let mid = (lo + hi) * T::of(0.5);
-            if mid <= lo || mid >= hi {
+            if mid <= lo || mid >= hi || hi - lo <= band {
                 break;
             }
             if crossed(self.eval(mid)) {
