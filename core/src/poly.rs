@@ -82,6 +82,12 @@ impl<T: Real> Poly<T> {
         self.sum(t, |k| self.coef(k))
     }
 
+    /// Σ|c_k|·t^k: a bound on |p| over [0, t].
+    #[inline]
+    pub fn bound(&self, t: T) -> T {
+        self.sum(t, |k| self.coef(k).abs())
+    }
+
     /// Writes the derivative into `d`.
     pub fn derivative_into(&self, d: &mut Self) {
         d.n = self.n.saturating_sub(1);
@@ -106,8 +112,8 @@ impl<T: Real> Poly<T> {
         let t: [T; SAMPLES + 1] = core::array::from_fn(|i| if i == SAMPLES { tau } else { step * T::of(i as f64) });
         let mut v = [T::zero(); SAMPLES + 1];
         for &c in self.c.iter().take(self.n + 1).rev() {
-            for i in 0..=SAMPLES {
-                v[i] = v[i] * t[i] + c;
+            for (v, &t) in v.iter_mut().zip(&t) {
+                *v = *v * t + c;
             }
         }
         (t, v)

@@ -765,12 +765,7 @@ impl<T: Real> Simulator<T> {
             }
             // Σ|c_k|·t^k bounds |p| on [0, t_stop]: below the running peak, no extremum can
             // matter (enlarged by far more than its rounding, so rounding never skips one).
-            let bound =
-                p.c.iter()
-                    .take(n + 1)
-                    .rev()
-                    .fold(T::zero(), |acc, c| acc * t_stop + c.abs());
-            if bound * (T::one() + T::EPS * T::of(64.0)) < *peak {
+            if p.bound(t_stop) * (T::one() + T::EPS * T::of(64.0)) < *peak {
                 continue;
             }
             p.derivative_into(&mut d);
