@@ -1,5 +1,5 @@
 //! The Taylor expansion of a mode's exact flow over part of a step, x(τ) = Σ u_k τ^k with
-//! u_k = A^k x / k!: the terms, the polynomial of a quantity of the state, the state at a time.
+//! u_k = A^k x / k!: the terms, and the state at a time.
 
 use crate::model::{Matrix, N, ONE, V1, V2, Z1, Z2};
 use crate::scalar::{Real, MAX_TAYLOR_TERMS};
@@ -48,6 +48,8 @@ pub fn moving_norm<T: Real>(a: &Matrix<T>, weights: &[T; N]) -> T {
         .fold(T::zero(), |acc, v| if v > acc { v } else { acc })
 }
 
+/// The terms of an expansion (a segment's transitions and extrema are found on the
+/// polynomials of quantities of the state built from them).
 pub struct Series<T: Real> {
     /// u[k] = A^k x / k!, k = 0..=n.
     pub u: [[T; N]; MAX_TAYLOR_TERMS + 1],
@@ -78,10 +80,9 @@ impl<T: Real> Series<T> {
     /// tail bound allows: in the norm of `weights`, with ν = `growth`·τ (`growth` =
     /// [`moving_norm`] of `a`), every later term is at most ν/(k+1) times the one before, so
     /// the tail after term k is below s_k·ν/(k+1−ν), s_k = ‖u_k‖_D·τ^k; it stops once that
-    /// is below an eighth of an ulp of ‖x‖_D.
-    /// `a` has no constant column: `constant` (the friction) is that column.
-    /// In place: the caller's frame holds the one copy (the firmware's stack); out of line:
-    /// one copy of the code.
+    /// is below an eighth of an ulp of ‖x‖_D. `a` has no constant column: `constant` (the
+    /// friction, 1/s² per unit of the constant state) is that column. In place, so that the
+    /// caller's frame holds the one copy (the firmware's stack); out of line, one copy of code.
     #[inline(never)]
     pub fn expand(&mut self, a: &Matrix<T>, constant: &[T; N], growth: T, weights: &[T; N], x: &[T; N], tau: T) {
         let cols = &a.data.0;
