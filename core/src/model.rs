@@ -81,7 +81,7 @@ pub struct Model<T: Real> {
     pub a_free: Matrix<T>,
     pub a_stick: Matrix<T>,
     /// The Taylor series' norm weights and its growth rates over the moving states for the
-    /// free (and sliding) and the stuck system, 1/s (see [`crate::series`]).
+    /// free (and sliding) and the stuck system, 1/s (see the `series` module).
     pub taylor_weights: [T; N],
     pub growth_free: T,
     pub growth_stick: T,
