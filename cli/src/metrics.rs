@@ -171,7 +171,8 @@ impl Runner {
 }
 
 /// Runs a simulator at rest at t = 0 to `duration` (s) by its internal step (the input, if
-/// external, is held at 0). After every step it reads a1 alone (`Simulator::a1`, bit for bit `outputs().a1`), not all the outputs.
+/// external, is held at 0). After every step it reads a1 alone (`Simulator::a1`, bit for bit
+/// `outputs().a1`), not all the outputs.
 fn simulate(sim: &mut Simulator<f64>, duration: f64) -> Result<RunMetrics> {
     let h = sim.internal_step();
     let steps = (duration / h).round().max(1.0) as u64;
@@ -193,16 +194,22 @@ fn simulate(sim: &mut Simulator<f64>, duration: f64) -> Result<RunMetrics> {
         jump = jump.max((a - a_prev).abs());
         a_prev = a;
     }
+    Ok(finished(sim, duration, peak_a1, jump))
+}
+
+/// The figures of a run that has reached `duration` (s), given the two acceleration figures
+/// gathered step by step (m/s²).
+pub fn finished(sim: &Simulator<f64>, duration: f64, peak_a1: f64, max_a1_jump: f64) -> RunMetrics {
     let o = sim.outputs();
-    Ok(RunMetrics {
+    RunMetrics {
         peak_x1: o.peak_x1,
         peak_x2: o.peak_x2,
         peak_rel: sim.peak_relative(),
         peak_a1,
-        max_a1_jump: jump,
+        max_a1_jump,
         stick_fraction: (sim.stuck_time() / duration).clamp(0.0, 1.0),
         events: o.events,
         dissipated_energy: o.dissipated_energy,
-        internal_step: h,
-    })
+        internal_step: sim.internal_step(),
+    }
 }

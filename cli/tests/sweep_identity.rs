@@ -31,18 +31,7 @@ fn fresh(params: &Params, stop_time: Option<f64>) -> RunMetrics {
         jump = jump.max((a - a_prev).abs());
         a_prev = a;
     }
-    let o = sim.outputs();
-    RunMetrics {
-        peak_x1: o.peak_x1,
-        peak_x2: o.peak_x2,
-        peak_rel: sim.peak_relative(),
-        peak_a1,
-        max_a1_jump: jump,
-        stick_fraction: (sim.stuck_time() / duration).clamp(0.0, 1.0),
-        events: o.events,
-        dissipated_energy: o.dissipated_energy,
-        internal_step: h,
-    }
+    metrics::finished(&sim, duration, peak_a1, jump)
 }
 
 fn assert_bits(what: &str, k: usize, grid: &Grid, got: &RunMetrics, want: &RunMetrics) {

@@ -97,8 +97,8 @@ impl<T: Real> Poly<T> {
         }
     }
 
-    /// A value `v` at `t` is "below zero" only beyond its own rounding error, so that a touch of zero
-    /// (a double root) does not invent a crossing.
+    /// A value `v` at `t` is "below zero" only beyond its own rounding error, so that a touch
+    /// of zero (a double root) does not invent a crossing.
     fn below(&self, t: T, v: T) -> bool {
         // The scale only matters for a negative value (the rare case).
         v < T::zero() && v < -(T::EPS * T::of(32.0) * self.scale(t))
