@@ -96,6 +96,9 @@ pub struct Model<T: Real> {
     pub r_stick_dot: Vector<T>,
     /// Coulomb friction acts as modes (exact law and F > 0).
     pub modes: bool,
+    /// The absolute acceleration of mass 1 in each mode (in `Mode`'s order) for the exact law:
+    /// a1 = row·x, m/s² (the base acceleration and the friction folded in).
+    pub a1_rows: [[T; N]; 4],
 }
 
 impl<T: Real> Model<T> {
@@ -127,6 +130,7 @@ impl<T: Real> Model<T> {
         r_stick: Vector::from_array_storage(ArrayStorage([[T::ZERO; N]; 1])),
         r_stick_dot: Vector::from_array_storage(ArrayStorage([[T::ZERO; N]; 1])),
         modes: false,
+        a1_rows: [[T::ZERO; N]; 4],
     };
 
     /// Validates `params` and precomputes the flows for an internal step no longer than
@@ -267,7 +271,28 @@ impl<T: Real> Model<T> {
         self.f_static = T::of(p.static_friction());
         self.steps.set_friction(self.f_kin);
         self.modes = p.friction_law == FrictionLaw::Coulomb && p.F > 0.0;
+        self.set_a1_rows();
         Ok(())
+    }
+
+    /// [`Model::a1_rows`] from the mode matrices: row V1 of A, plus the base acceleration
+    /// amp·c (HC), plus the sliding friction (constant column). The base terms cancel exactly
+    /// unless the mass is held.
+    fn set_a1_rows(&mut self) {
+        for (k, mode) in [Mode::Free, Mode::SlipPos, Mode::SlipNeg, Mode::Stick]
+            .into_iter()
+            .enumerate()
+        {
+            let a = if mode == Mode::Stick {
+                &self.a_stick
+            } else {
+                &self.a_free
+            };
+            let mut row: [T; N] = core::array::from_fn(|j| a[(V1, j)]);
+            row[HC] += self.amp;
+            row[ONE] += self.a_slip_col[V1] * mode.sigma::<T>() * self.f_kin;
+            self.a1_rows[k] = row;
+        }
     }
 
     /// The Taylor series of the mode's flow from `x` for |τ| ≤ `tau` (s), into `series`.

@@ -127,16 +127,13 @@ impl<T: Real> Poly<T> {
             .map(|i| self.boundary(t[i - 1], v[i - 1], t[i], v[i], |v| v < T::zero()))
     }
 
-    /// Calls `f` with every sign change of the polynomial in (0, tau), in order, located to
-    /// about √ε·tau: enough for the extremum of its antiderivative, which is flat there
-    /// (an error δ in τ changes the extreme value by O(δ²)).
-    pub fn for_each_sign_change(&self, tau: T, mut f: impl FnMut(T)) {
-        let (t, v) = self.samples(tau);
-        for i in 1..=SAMPLES {
-            if (v[i - 1] < T::zero()) != (v[i] < T::zero()) {
-                f(self.sign_change(t[i - 1], v[i - 1], t[i], v[i], tau * T::SQRT_EPS));
-            }
-        }
+    /// The sign change of the polynomial between its ends 0 and `tau`, if their signs differ,
+    /// located to about √ε·tau: enough for the extremum of its antiderivative, which is flat
+    /// there (an error δ in τ changes the extreme value by O(δ²)). One change at most: `tau` is
+    /// at most half a radian of the fastest mode, and the caller has screened for it.
+    pub fn sign_change_within(&self, tau: T) -> Option<T> {
+        let (v0, v1) = (self.c[0], self.eval(tau));
+        ((v0 < T::zero()) != (v1 < T::zero())).then(|| self.sign_change(T::zero(), v0, tau, v1, tau * T::SQRT_EPS))
     }
 
     /// The sign change between `lo` and `hi` (values `v_lo`, `v_hi` of opposite signs) to
@@ -257,14 +254,11 @@ mod tests {
     }
 
     #[test]
-    fn sign_changes_in_order() {
-        let mut roots = [0.0; 2];
-        let mut n = 0;
-        poly(&[0.21, -1.0, 1.0]).for_each_sign_change(1.0, |r| {
-            roots[n] = r;
-            n += 1
-        });
-        assert_eq!(n, 2);
-        assert!((roots[0] - 0.3).abs() < 1e-15 && (roots[1] - 0.7).abs() < 1e-15);
+    fn sign_change_between_the_ends() {
+        // (τ − 0.3)(τ + 0.7) = τ² + 0.4τ − 0.21: one change in (0, 1), none in (0, 0.2).
+        let p = poly(&[-0.21, 0.4, 1.0]);
+        let r = p.sign_change_within(1.0).unwrap();
+        assert!((r - 0.3).abs() < 1e-12, "{r}");
+        assert_eq!(p.sign_change_within(0.2), None);
     }
 }

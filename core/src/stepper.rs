@@ -563,6 +563,7 @@ impl<T: Real> Simulator<T> {
     }
 
     /// Base displacement (m) and velocity (m/s) at the start of a segment and at its end after `tau`.
+    #[inline(always)]
     fn base_motion(&self, x0: &[T; N], x1: &[T; N], tau: T) -> [(T, T); 2] {
         match self.model.params.excitation {
             Excitation::VersedSine if self.s.pulse_active => {
@@ -585,6 +586,7 @@ impl<T: Real> Simulator<T> {
     /// Which of |x1|, |x2| and |x1 − x2| could reach beyond its running peak inside the step?
     /// Only one whose velocity changes sign, and only if the endpoint values plus a generous
     /// bulge (τ·(|v0| + |v1|); the velocity passes through zero in between) reach the peak.
+    #[inline(always)]
     fn peaks_in_reach(&self, x0: &[T; N], x1: &[T; N], tau: T, base: [(T, T); 2]) -> [bool; 3] {
         let [(u0, vb0), (u1, vb1)] = base;
         let beyond = |q0: T, d0: T, q1: T, d1: T, peak: T| {
@@ -644,14 +646,19 @@ impl<T: Real> Simulator<T> {
             None
         };
         let t_stop = event_at.unwrap_or(tau);
-        self.s.peak = self.peaks_through(&series, t_stop, [true; 3]);
         let mut xn = series.state_at(t_stop);
         xn[ONE] = T::one();
         if !self.s.pulse_active && self.model.params.excitation == Excitation::VersedSine {
             xn[HC] = T::zero();
             xn[HS] = T::zero();
         }
-        self.accept(x, &xn, t_stop);
+        // The quiet step's screen (t_stop ≤ h): only a quantity that may pass its peak is searched.
+        let base = self.base_motion(x, &xn, t_stop);
+        let reach = self.peaks_in_reach(x, &xn, t_stop, base);
+        if reach != [false; 3] {
+            self.s.peak = self.peaks_through(&series, t_stop, reach);
+        }
+        self.accept_with_base(xn[self.model.fz] - x[self.model.fz], &xn, t_stop, base[1]);
         match event_at {
             None => (tau, None),
             Some(_) => {
@@ -769,7 +776,9 @@ impl<T: Real> Simulator<T> {
                 continue;
             }
             p.derivative_into(&mut d);
-            d.for_each_sign_change(t_stop, |r| *peak = peak.max(p.eval(r).abs()));
+            if let Some(r) = d.sign_change_within(t_stop) {
+                *peak = peak.max(p.eval(r).abs());
+            }
         }
         peaks
     }
@@ -920,11 +929,18 @@ impl<T: Real> Simulator<T> {
     /// other outputs (a sweep needs it after every step).
     #[inline]
     pub fn a1(&self) -> T {
-        let friction = if self.model.params.friction_law != FrictionLaw::Coulomb && self.model.fv == V1 {
-            self.friction_force()
-        } else {
-            T::zero()
-        };
+        let m = &self.model;
+        if m.params.friction_law == FrictionLaw::Coulomb {
+            // One row per mode: 7 multiply–adds in two chains.
+            let (row, x) = (&m.a1_rows[self.s.mode as usize], &self.s.x);
+            let (mut even, mut odd) = (row[N - 1] * x[N - 1], T::zero());
+            for j in 0..N / 2 {
+                even += row[2 * j] * x[2 * j];
+                odd += row[2 * j + 1] * x[2 * j + 1];
+            }
+            return even + odd;
+        }
+        let friction = if m.fv == V1 { self.friction_force() } else { T::zero() };
         self.acceleration(V1, self.base().2, friction)
     }
 
@@ -934,7 +950,7 @@ impl<T: Real> Simulator<T> {
         let x = &self.s.x;
         let ((xb, vb, ab), friction) = (self.base(), self.friction_force());
         let two = m.params.dofs() == 2;
-        let (a1, a2) = (self.acceleration(V1, ab, friction), self.acceleration(V2, ab, friction));
+        let (a1, a2) = (self.a1(), self.acceleration(V2, ab, friction));
         let zero = T::zero();
         Outputs {
             x_base: xb,
