@@ -32,6 +32,29 @@ fn secant<T: Real>(lo: T, v_lo: T, hi: T, v_hi: T) -> T {
     }
 }
 
+/// c[0] + c[1] t + … + c[n] tⁿ as E(t²) + t·O(t²) over the even and the odd terms: two
+/// Horner chains of half the length (a root search evaluates one point after another, so its
+/// time is the chain's latency). Coefficients past the slice count as zero. Out of line on the
+/// firmware (its flash), inlined on a host.
+#[cfg_attr(target_os = "none", inline(never))]
+#[cfg_attr(not(target_os = "none"), inline)]
+fn horner<T: Real>(c: &[T], n: usize, t: T) -> T {
+    let t2 = t * t;
+    // n even: c[n] tops the even chain alone; then the pairs (c[2j], c[2j+1]) from the top.
+    let pairs = n.div_ceil(2);
+    let top = if n.is_multiple_of(2) {
+        c.get(n).copied().unwrap_or(T::zero())
+    } else {
+        T::zero()
+    };
+    let (mut even, mut odd) = (top, T::zero());
+    for pair in c.get(..2 * pairs).unwrap_or(&[]).chunks_exact(2).rev() {
+        even = even * t2 + pair[0];
+        odd = odd * t2 + pair[1];
+    }
+    even + t * odd
+}
+
 impl<T: Real> Poly<T> {
     pub fn zero(n: usize) -> Self {
         Poly {
@@ -41,9 +64,7 @@ impl<T: Real> Poly<T> {
         }
     }
 
-    /// Σ a(k)·t^k, k = 0..=n, as E(t²) + t·O(t²) over the even and the odd terms: two
-    /// Horner chains of half the length (a root search evaluates one point after another, so
-    /// its time is the chain's latency).
+    /// Σ a(k)·t^k, k = 0..=n, split like [`horner`], for terms made on the fly (the bounds).
     #[inline(always)]
     fn sum(&self, t: T, a: impl Fn(usize) -> T) -> T {
         let (n, t2) = (self.n.min(MAX_TAYLOR_TERMS), t * t);
@@ -79,7 +100,7 @@ impl<T: Real> Poly<T> {
 
     #[inline]
     pub fn eval(&self, t: T) -> T {
-        self.sum(t, |k| self.coef(k))
+        horner(&self.c, self.n, t)
     }
 
     /// Σ|c_k|·t^k: a bound on |p| over [0, t].
@@ -140,9 +161,10 @@ impl<T: Real> Poly<T> {
     /// within `tol`.
     fn sign_change(&self, mut lo: T, v_lo: T, mut hi: T, v_hi: T, tol: T) -> T {
         let neg_at_lo = v_lo < T::zero();
+        let slope = self.slope();
         let mut t = secant(lo, v_lo, hi, v_hi);
         for _ in 0..NEWTON_STEPS + BISECTIONS {
-            let (next, _) = self.narrow(t, &mut lo, &mut hi, |v| (v < T::zero()) != neg_at_lo);
+            let (next, _) = self.narrow(&slope, t, &mut lo, &mut hi, |v| (v < T::zero()) != neg_at_lo);
             let moved = (next - t).abs();
             t = next;
             if moved <= tol || hi - lo <= tol {
@@ -155,8 +177,8 @@ impl<T: Real> Poly<T> {
     /// One Newton step from `t` kept inside the bracket [lo, hi], which `t` first narrows:
     /// the next point (the bracket's midpoint when Newton leaves it), and the slope at `t`.
     #[inline]
-    fn narrow(&self, t: T, lo: &mut T, hi: &mut T, crossed: impl Fn(T) -> bool) -> (T, T) {
-        let (v, d) = self.eval_with_slope(t);
+    fn narrow(&self, slope: &[T], t: T, lo: &mut T, hi: &mut T, crossed: impl Fn(T) -> bool) -> (T, T) {
+        let (v, d) = (self.eval(t), horner(slope, self.n.saturating_sub(1), t));
         if crossed(v) {
             *hi = t;
         } else {
@@ -171,18 +193,17 @@ impl<T: Real> Poly<T> {
         }
     }
 
-    /// Value and first derivative (Horner).
-    #[inline]
-    fn eval_with_slope(&self, t: T) -> (T, T) {
-        // Degree n − 1: the last term of the sum is 0.
-        let slope = |k: usize| {
+    /// The coefficients of the derivative (degree n − 1, zeros after): computed once per root
+    /// search, so that each Newton step is two plain Horner sums. Out of line: once per search.
+    #[inline(never)]
+    fn slope(&self) -> [T; MAX_TAYLOR_TERMS + 1] {
+        core::array::from_fn(|k| {
             if k < self.n {
                 self.coef(k + 1) * T::of((k + 1) as f64)
             } else {
                 T::zero()
             }
-        };
-        (self.eval(t), self.sum(t, slope))
+        })
     }
 
     /// The boundary between `!crossed(p(lo))` and `crossed(p(hi))` (values `v_lo`, `v_hi`), to
@@ -191,15 +212,16 @@ impl<T: Real> Poly<T> {
     /// inside the bracket, find the root in a few evaluations; two probes a few ulps either
     /// side then tighten the bracket, and bisection (from wherever the bracket is) finishes it.
     fn boundary(&self, mut lo: T, v_lo: T, mut hi: T, v_hi: T, crossed: impl Fn(T) -> bool) -> T {
+        let slope = self.slope();
         let mut t = secant(lo, v_lo, hi, v_hi);
         // Width of the rounding band about the root, 2ε·scale / |p'| (from the second
         // step on): where terms cancel (Fs − f_req near a touch) it spans many ulps of τ, and
         // Newton's steps and bisection inside it only chase rounding.
         let mut band = T::zero();
         for i in 0..NEWTON_STEPS {
-            let (next, slope) = self.narrow(t, &mut lo, &mut hi, &crossed);
+            let (next, rate) = self.narrow(&slope, t, &mut lo, &mut hi, &crossed);
             if i == 1 {
-                band = T::EPS * T::of(2.0) * self.scale(t) / slope.abs();
+                band = T::EPS * T::of(2.0) * self.scale(t) / rate.abs();
             }
             let step = (next - t).abs();
             t = next;

@@ -714,19 +714,24 @@ impl<T: Real> Simulator<T> {
             }
             Mode::Stick => {
                 let r = &m.r_stick.data.0[0];
-                // Fs + sign·f_req, for sign −1 and +1.
-                let mut margin = |sign: T| {
-                    for (k, u) in u.iter().enumerate().take(n + 1) {
-                        let (c, mag) = (0..N).fold((T::zero(), T::zero()), |(c, mag), j| {
-                            (c + r[j] * u[j], mag + r[j].abs() * u[j].abs())
-                        });
-                        (p.c[k], p.mag[k]) = (sign * c, mag);
-                    }
-                    p.c[0] += m.f_static;
-                    p.mag[0] += m.f_static.abs();
-                    descent(&mut p)
-                };
-                match (margin(-T::one()), margin(T::one())) {
+                // The margins Fs − f_req and Fs + f_req: f_req's terms once, then the second
+                // margin from the first by negation (exact) and its own first two terms.
+                for (k, u) in u.iter().enumerate().take(n + 1) {
+                    let (c, mag) = (0..N).fold((T::zero(), T::zero()), |(c, mag), j| {
+                        (c + r[j] * u[j], mag + r[j].abs() * u[j].abs())
+                    });
+                    (p.c[k], p.mag[k]) = (-c, mag);
+                }
+                let (f0, f1) = (-p.c[0], -p.c[1]);
+                p.c[0] += m.f_static;
+                p.mag[0] += m.f_static.abs();
+                let below = descent(&mut p);
+                // `descent` may have clamped the first two terms (grazing): set them anew.
+                (p.c[0], p.c[1]) = (f0 + m.f_static, f1);
+                for c in p.c.iter_mut().take(n + 1).skip(2) {
+                    *c = -*c;
+                }
+                match (below, descent(&mut p)) {
                     (Some(a), Some(b)) => Some(a.min(b)),
                     (a, b) => a.or(b),
                 }
