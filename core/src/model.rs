@@ -80,6 +80,9 @@ pub struct Model<T: Real> {
     /// plus σ·F·`a_slip_col` in the constant column (so F can change without any exponential).
     pub a_free: Matrix<T>,
     pub a_stick: Matrix<T>,
+    /// Their squares, 1/s² (the Taylor series takes two terms a step: half the latency).
+    pub a2_free: Matrix<T>,
+    pub a2_stick: Matrix<T>,
     /// The Taylor series' norm weights and its growth rates over the moving states for the
     /// free (and sliding) and the stuck system, 1/s (see the `series` module).
     pub taylor_weights: [T; N],
@@ -122,6 +125,8 @@ impl<T: Real> Model<T> {
         rho: 0.0,
         a_free: Matrix::from_array_storage(ArrayStorage([[T::ZERO; N]; N])),
         a_stick: Matrix::from_array_storage(ArrayStorage([[T::ZERO; N]; N])),
+        a2_free: Matrix::from_array_storage(ArrayStorage([[T::ZERO; N]; N])),
+        a2_stick: Matrix::from_array_storage(ArrayStorage([[T::ZERO; N]; N])),
         taylor_weights: [T::ONE; N],
         growth_free: T::ZERO,
         growth_stick: T::ZERO,
@@ -251,6 +256,14 @@ impl<T: Real> Model<T> {
         for i in (0..N).filter(|&i| held(i)) {
             self.a_stick.row_mut(i).fill(T::zero());
         }
+        // Squares in f64, entry by entry (no matrix-sized temporaries: the firmware's stack).
+        let a_stick = |i: usize, j: usize| if held(i) { 0.0 } else { a[(i, j)] };
+        for i in 0..N {
+            for j in 0..N {
+                self.a2_free[(i, j)] = T::of((0..N).map(|l| a[(i, l)] * a[(l, j)]).sum());
+                self.a2_stick[(i, j)] = T::of((0..N).map(|l| a_stick(i, l) * a_stick(l, j)).sum());
+            }
+        }
         self.taylor_weights = series::weights(series::velocity_scale(&self.a_free));
         self.growth_free = series::moving_norm(&self.a_free, &self.taylor_weights);
         self.growth_stick = series::moving_norm(&self.a_stick, &self.taylor_weights);
@@ -299,10 +312,17 @@ impl<T: Real> Model<T> {
     pub fn expand(&self, series: &mut Series<T>, mode: Mode, x: &[T; N], tau: T) {
         let w = &self.taylor_weights;
         match mode {
-            Mode::Stick => series.expand(&self.a_stick, &[T::zero(); N], self.growth_stick, w, x, tau),
+            Mode::Stick => series.expand(
+                [&self.a_stick, &self.a2_stick],
+                &[T::zero(); N],
+                self.growth_stick,
+                w,
+                x,
+                tau,
+            ),
             _ => {
                 let friction = self.a_slip_col.data.0[0].map(|c| c * (mode.sigma::<T>() * self.f_kin));
-                series.expand(&self.a_free, &friction, self.growth_free, w, x, tau)
+                series.expand([&self.a_free, &self.a2_free], &friction, self.growth_free, w, x, tau)
             }
         }
     }

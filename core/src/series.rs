@@ -57,16 +57,14 @@ pub struct Series<T: Real> {
     pub n: usize,
 }
 
+const _: () = assert!(N == 7);
+
 /// ‖v‖_D.
 fn norm<T: Real>(v: &[T; N], weights: &[T; N]) -> T {
-    (0..N).fold(T::zero(), |acc, i| {
-        let x = v[i].abs() * weights[i];
-        if x > acc {
-            x
-        } else {
-            acc
-        }
-    })
+    let max = |a: T, b: T| if b > a { b } else { a };
+    let x: [T; N] = core::array::from_fn(|i| v[i].abs() * weights[i]);
+    // A tree, not a chain: three maxima deep instead of seven (N = 7, checked below).
+    max(max(max(x[0], x[1]), max(x[2], x[3])), max(max(x[4], x[5]), x[6]))
 }
 
 impl<T: Real> Series<T> {
@@ -80,12 +78,15 @@ impl<T: Real> Series<T> {
     /// tail bound allows: in the norm of `weights`, with ν = `growth`·τ (`growth` =
     /// [`moving_norm`] of `a`), every later term is at most ν/(k+1) times the one before, so
     /// the tail after term k is below s_k·ν/(k+1−ν), s_k = ‖u_k‖_D·τ^k; it stops once that
-    /// is below an eighth of an ulp of ‖x‖_D. `a` has no constant column: `constant` (the
-    /// friction, 1/s² per unit of the constant state) is that column. In place, so that the
-    /// caller's frame holds the one copy (the firmware's stack); out of line, one copy of code.
+    /// is below an eighth of an ulp of ‖x‖_D. `a` = [A, A²], A without its constant column:
+    /// `constant` (the friction, 1/s² per unit of the constant state) is that column. Terms
+    /// come two at a time, u_{k+1} = A u_k/(k+1) and u_{k+2} = A² u_k/((k+1)(k+2)), both from
+    /// u_k: independent products, so the chain of dependent ones is half as long. In place, so
+    /// that the caller's frame holds the one copy (the firmware's stack); out of line, one copy
+    /// of code.
     #[inline(never)]
-    pub fn expand(&mut self, a: &Matrix<T>, constant: &[T; N], growth: T, weights: &[T; N], x: &[T; N], tau: T) {
-        let cols = &a.data.0;
+    pub fn expand(&mut self, a: [&Matrix<T>; 2], constant: &[T; N], growth: T, weights: &[T; N], x: &[T; N], tau: T) {
+        let (cols, cols2) = (&a[0].data.0, &a[1].data.0);
         let s = self;
         s.n = T::TAYLOR_TERMS;
         s.u[0] = *x;
@@ -101,26 +102,46 @@ impl<T: Real> Series<T> {
         }
         let nu = growth * tau;
         let floor = T::EPS / T::of(8.0) * norm(x, weights);
-        let mut tau_k = tau;
-        for k in 2..=T::TAYLOR_TERMS {
-            // Two partial sums halve the dependency chain of the product.
-            let (prev, mut even, mut odd) = (s.u[k - 1], [T::zero(); MOVING], [T::zero(); MOVING]);
+        // Is the tail after term k (u = u_k, tau_k = τ^k) below the floor?
+        let converged = |u: &[T; N], k: usize, tau_k: T| {
+            let bound = T::of(k as f64 + 1.0) - nu;
+            bound > T::zero() && norm(u, weights) * tau_k * nu <= floor * bound
+        };
+        let (mut k, mut tau_k) = (1, tau);
+        while k < T::TAYLOR_TERMS {
+            // Two partial sums per product halve its own dependency chain too.
+            let prev = s.u[k];
+            let mut sums = [[T::zero(); MOVING]; 4];
             for j in 0..MOVING / 2 {
                 for i in 0..MOVING {
-                    even[i] += cols[2 * j][i] * prev[2 * j];
-                    odd[i] += cols[2 * j + 1][i] * prev[2 * j + 1];
+                    sums[0][i] += cols[2 * j][i] * prev[2 * j];
+                    sums[1][i] += cols[2 * j + 1][i] * prev[2 * j + 1];
+                    sums[2][i] += cols2[2 * j][i] * prev[2 * j];
+                    sums[3][i] += cols2[2 * j + 1][i] * prev[2 * j + 1];
                 }
             }
-            let inv = T::of(INVERSE[k]);
+            let inv = T::of(INVERSE[k + 1]);
             for i in 0..MOVING {
-                s.u[k][i] = (even[i] + odd[i]) * inv;
+                s.u[k + 1][i] = (sums[0][i] + sums[1][i]) * inv;
             }
             tau_k *= tau;
-            let bound = T::of(k as f64 + 1.0) - nu;
-            if bound > T::zero() && norm(&s.u[k], weights) * tau_k * nu <= floor * bound {
-                s.n = k;
+            if converged(&s.u[k + 1], k + 1, tau_k) {
+                s.n = k + 1;
                 break;
             }
+            if k + 2 > T::TAYLOR_TERMS {
+                break;
+            }
+            let inv2 = T::of(INVERSE[k + 1] * INVERSE[k + 2]);
+            for i in 0..MOVING {
+                s.u[k + 2][i] = (sums[2][i] + sums[3][i]) * inv2;
+            }
+            tau_k *= tau;
+            if converged(&s.u[k + 2], k + 2, tau_k) {
+                s.n = k + 2;
+                break;
+            }
+            k += 2;
         }
     }
 

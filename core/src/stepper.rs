@@ -284,9 +284,8 @@ impl<T: Real> Simulator<T> {
     /// Changes the kinetic friction force F (N) during a run (semi-active friction).
     pub fn set_friction(&mut self, f: f64) -> Result<(), ParamError> {
         let had_modes = self.model.has_modes();
-        let mut model = self.model.clone();
-        model.set_friction(f)?;
-        self.model = model;
+        // Validates before it changes anything: on error the model is as it was.
+        self.model.set_friction(f)?;
         match (had_modes, self.model.has_modes()) {
             (true, false) => self.s.mode = Mode::Free,
             (false, true) => {
