@@ -80,9 +80,6 @@ pub struct Model<T: Real> {
     /// plus σ·F·`a_slip_col` in the constant column (so F can change without any exponential).
     pub a_free: Matrix<T>,
     pub a_stick: Matrix<T>,
-    /// Their squares, 1/s² (the Taylor series takes two terms a step: half the latency).
-    pub a2_free: Matrix<T>,
-    pub a2_stick: Matrix<T>,
     /// The Taylor series' norm weights and its growth rates over the moving states for the
     /// free (and sliding) and the stuck system, 1/s (see the `series` module).
     pub taylor_weights: [T; N],
@@ -102,6 +99,11 @@ pub struct Model<T: Real> {
     /// The absolute acceleration of mass 1 in each mode (in `Mode`'s order) for the exact law:
     /// a1 = row·x, m/s² (the base acceleration and the friction folded in).
     pub a1_rows: [[T; N]; 4],
+    /// The squares of `a_free` and `a_stick`, 1/s² (the Taylor series takes two terms at a
+    /// time: half the latency). Last: the quiet step's fields stay within the short load
+    /// offsets of the Cortex-M's floating-point loads.
+    pub a2_free: Matrix<T>,
+    pub a2_stick: Matrix<T>,
 }
 
 impl<T: Real> Model<T> {
@@ -125,8 +127,6 @@ impl<T: Real> Model<T> {
         rho: 0.0,
         a_free: Matrix::from_array_storage(ArrayStorage([[T::ZERO; N]; N])),
         a_stick: Matrix::from_array_storage(ArrayStorage([[T::ZERO; N]; N])),
-        a2_free: Matrix::from_array_storage(ArrayStorage([[T::ZERO; N]; N])),
-        a2_stick: Matrix::from_array_storage(ArrayStorage([[T::ZERO; N]; N])),
         taylor_weights: [T::ONE; N],
         growth_free: T::ZERO,
         growth_stick: T::ZERO,
@@ -136,6 +136,8 @@ impl<T: Real> Model<T> {
         r_stick_dot: Vector::from_array_storage(ArrayStorage([[T::ZERO; N]; 1])),
         modes: false,
         a1_rows: [[T::ZERO; N]; 4],
+        a2_free: Matrix::from_array_storage(ArrayStorage([[T::ZERO; N]; N])),
+        a2_stick: Matrix::from_array_storage(ArrayStorage([[T::ZERO; N]; N])),
     };
 
     /// Validates `params` and precomputes the flows for an internal step no longer than

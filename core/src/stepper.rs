@@ -98,9 +98,12 @@ pub struct State<T> {
 
 /// A running simulation.
 #[derive(Clone, Debug)]
+// The state first: every step reads and writes it, and on the Cortex-M a floating-point load
+// or store reaches only 1020 bytes from its base register.
+#[repr(C)]
 pub struct Simulator<T: Real> {
-    model: Model<T>,
     s: State<T>,
+    model: Model<T>,
 }
 
 fn dot<T: Real>(a: &Vector<T>, b: &Vector<T>) -> T {
