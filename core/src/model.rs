@@ -100,8 +100,7 @@ pub struct Model<T: Real> {
     /// a1 = row·x, m/s² (the base acceleration and the friction folded in).
     pub a1_rows: [[T; N]; 4],
     /// The squares of `a_free` and `a_stick`, 1/s² (the Taylor series takes two terms at a
-    /// time: half the latency). Last: the quiet step's fields stay within the short load
-    /// offsets of the Cortex-M's floating-point loads.
+    /// time: half the latency).
     pub a2_free: Matrix<T>,
     pub a2_stick: Matrix<T>,
 }
