@@ -112,9 +112,10 @@ impl<T: Real> Poly<T> {
     /// Writes the derivative into `d`.
     pub fn derivative_into(&self, d: &mut Self) {
         d.n = self.n.saturating_sub(1);
-        let terms = self.c.iter().zip(&self.mag).enumerate().take(self.n + 1).skip(1);
-        for ((k, (&c, &m)), (dc, dm)) in terms.zip(d.c.iter_mut().zip(d.mag.iter_mut())) {
-            (*dc, *dm) = (c * T::of(k as f64), m * T::of(k as f64));
+        // Plain indices: the chained iterator adapters were not optimised away (10× the cost).
+        for k in 1..=self.n.min(MAX_TAYLOR_TERMS) {
+            let kf = T::of(k as f64);
+            (d.c[k - 1], d.mag[k - 1]) = (self.c[k] * kf, self.mag[k] * kf);
         }
     }
 
@@ -152,19 +153,28 @@ impl<T: Real> Poly<T> {
     /// located to about √ε·tau: enough for the extremum of its antiderivative, which is flat
     /// there (an error δ in τ changes the extreme value by O(δ²)). One change at most: `tau` is
     /// at most half a radian of the fastest mode, and the caller has screened for it.
+    ///
+    /// Exact zeros at 0 (a run's first step from rest) are divided out, p(t)/t^m: the same
+    /// roots inside, and Newton's steps no longer crawl towards the multiple root at 0.
     pub fn sign_change_within(&self, tau: T) -> Option<T> {
-        let (v0, v1) = (self.c[0], self.eval(tau));
-        ((v0 < T::zero()) != (v1 < T::zero())).then(|| self.sign_change(T::zero(), v0, tau, v1, tau * T::SQRT_EPS))
+        let n = self.n.min(MAX_TAYLOR_TERMS);
+        let zeros = self.c.iter().take(n).take_while(|&&c| c == T::zero()).count();
+        // p(t)/t^m at 0 and at tau: the signs of p just after 0 and at tau.
+        let v0 = self.c.get(zeros).copied().unwrap_or(T::zero());
+        let v1 = (0..zeros).fold(self.eval(tau), |v, _| v / tau);
+        ((v0 < T::zero()) != (v1 < T::zero()))
+            .then(|| self.sign_change(T::zero(), v0, tau, v1, tau * T::SQRT_EPS, T::of(zeros as f64)))
     }
 
     /// The sign change between `lo` and `hi` (values `v_lo`, `v_hi` of opposite signs) to
-    /// within `tol`.
-    fn sign_change(&self, mut lo: T, v_lo: T, mut hi: T, v_hi: T, tol: T) -> T {
+    /// within `tol`, of p(t)/t^`zeros` (whose sign for t > 0 is p's).
+    fn sign_change(&self, mut lo: T, v_lo: T, mut hi: T, v_hi: T, tol: T, zeros: T) -> T {
         let neg_at_lo = v_lo < T::zero();
         let slope = self.slope();
         let mut t = secant(lo, v_lo, hi, v_hi);
         for _ in 0..NEWTON_STEPS + BISECTIONS {
-            let (next, _) = self.narrow(&slope, t, &mut lo, &mut hi, |v| (v < T::zero()) != neg_at_lo);
+            let crossed = |v: T| (v < T::zero()) != neg_at_lo;
+            let (next, _) = self.narrow(&slope, t, &mut lo, &mut hi, zeros, crossed);
             let moved = (next - t).abs();
             t = next;
             if moved <= tol || hi - lo <= tol {
@@ -176,9 +186,13 @@ impl<T: Real> Poly<T> {
 
     /// One Newton step from `t` kept inside the bracket [lo, hi], which `t` first narrows:
     /// the next point (the bracket's midpoint when Newton leaves it), and the slope at `t`.
+    /// The step is that of p(t)/t^`zeros`: p/(p' − zeros·p/t).
     #[inline]
-    fn narrow(&self, slope: &[T], t: T, lo: &mut T, hi: &mut T, crossed: impl Fn(T) -> bool) -> (T, T) {
-        let (v, d) = (self.eval(t), horner(slope, self.n.saturating_sub(1), t));
+    fn narrow(&self, slope: &[T], t: T, lo: &mut T, hi: &mut T, zeros: T, crossed: impl Fn(T) -> bool) -> (T, T) {
+        let (v, mut d) = (self.eval(t), horner(slope, self.n.saturating_sub(1), t));
+        if zeros > T::zero() {
+            d -= zeros * v / t;
+        }
         if crossed(v) {
             *hi = t;
         } else {
@@ -219,7 +233,7 @@ impl<T: Real> Poly<T> {
         // Newton's steps and bisection inside it only chase rounding.
         let mut band = T::zero();
         for i in 0..NEWTON_STEPS {
-            let (next, rate) = self.narrow(&slope, t, &mut lo, &mut hi, &crossed);
+            let (next, rate) = self.narrow(&slope, t, &mut lo, &mut hi, T::zero(), &crossed);
             if i == 1 {
                 band = T::EPS * T::of(2.0) * self.scale(t) / rate.abs();
             }
@@ -282,5 +296,15 @@ mod tests {
         let r = p.sign_change_within(1.0).unwrap();
         assert!((r - 0.3).abs() < 1e-12, "{r}");
         assert_eq!(p.sign_change_within(0.2), None);
+    }
+
+    #[test]
+    fn zeros_at_the_start_are_divided_out() {
+        // t²(t − 0.3) = t³ − 0.3t²: the double root at 0 is not a change; the one at 0.3 is,
+        // found in a few Newton steps as for a simple root.
+        let p = poly(&[0.0, 0.0, -0.3, 1.0]);
+        let r = p.sign_change_within(1.0).unwrap();
+        assert!((r - 0.3).abs() < 1e-12, "{r}");
+        assert_eq!(p.sign_change_within(0.25), None);
     }
 }
