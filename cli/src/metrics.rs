@@ -164,6 +164,7 @@ impl Runner {
         } else {
             self.configured = None;
             self.sim.configure(params, duration).map_err(|e| anyhow!("{e}"))?;
+            self.sim.enable_stuck_runs();
             self.configured = Some((*params, duration));
         }
         simulate(&mut self.sim, duration)
@@ -171,29 +172,30 @@ impl Runner {
 }
 
 /// Runs a simulator at rest at t = 0 to `duration` (s) by its internal step (the input, if
-/// external, is held at 0). After every step it reads a1 alone (`Simulator::a1`, bit for bit
-/// `outputs().a1`), not all the outputs.
+/// external, is held at 0). After every internal step it reads a1 alone (`Simulator::a1`, bit
+/// for bit `outputs().a1`; inside a run of stuck steps, from the run's product), not all the
+/// outputs.
 fn simulate(sim: &mut Simulator<f64>, duration: f64) -> Result<RunMetrics> {
     let h = sim.internal_step();
     let steps = (duration / h).round().max(1.0) as u64;
     let mut a_prev = sim.a1();
     let mut peak_a1 = a_prev.abs();
     let mut jump: f64 = 0.0;
-    for k in 0..steps {
-        if k + 1 == steps {
-            // The last step ends exactly at the stop time, whatever the rounding of k·h.
-            let rest = duration - sim.time();
-            if rest > 0.0 {
-                sim.advance(rest, 0.0, 0.0).map_err(|e| anyhow!("{e}"))?;
-            }
-        } else {
-            sim.step_internal();
-        }
-        let a = sim.a1();
+    let mut after_step = |a: f64| {
         peak_a1 = peak_a1.max(a.abs());
         jump = jump.max((a - a_prev).abs());
         a_prev = a;
+    };
+    let mut taken = 0;
+    while taken + 1 < steps {
+        taken += sim.step_internals((steps - 1 - taken) as usize, &mut after_step) as u64;
     }
+    // The last step ends exactly at the stop time, whatever the rounding of k·h.
+    let rest = duration - sim.time();
+    if rest > 0.0 {
+        sim.advance(rest, 0.0, 0.0).map_err(|e| anyhow!("{e}"))?;
+    }
+    after_step(sim.a1());
     Ok(finished(sim, duration, peak_a1, jump))
 }
 

@@ -1,7 +1,11 @@
-//! The sweep's shortcuts change no result: a simulator reused across points that differ in F
-//! alone (`set_friction` + `reset` instead of `Simulator::new`) and a1 computed without the other
-//! outputs give, bit for bit, every metric column of a fresh simulator per point reading
-//! `outputs().a1` after every internal step (the sweep as it was first written).
+//! The sweep's shortcuts change no result beyond rounding. A simulator reused across points that
+//! differ in F alone (`set_friction` + `reset` instead of `Simulator::new`) and a1 computed
+//! without the other outputs change nothing: the parallel sweep, one runner and `metrics::run`
+//! agree bit for bit. Runs of stuck steps (one product for up to three internal steps, with a1
+//! after each from the same product) round differently: against a fresh simulator per point
+//! taking one internal step at a time and reading `outputs().a1` after each (the sweep as it
+//! was first written), every metric column agrees within 1e-10 of its magnitude, the event
+//! counts exactly.
 
 use isolator_cli::grid::Grid;
 use isolator_cli::metrics::{self, RunMetrics, Runner};
@@ -34,20 +38,27 @@ fn fresh(params: &Params, stop_time: Option<f64>) -> RunMetrics {
     metrics::finished(&sim, duration, peak_a1, jump)
 }
 
-fn assert_bits(what: &str, k: usize, grid: &Grid, got: &RunMetrics, want: &RunMetrics) {
+/// `got` and `want` agree in every column within `tolerance` of its magnitude (0: bit for bit).
+fn assert_agree(what: &str, k: usize, grid: &Grid, got: &RunMetrics, want: &RunMetrics, tolerance: f64) {
     for (i, (a, b)) in got.to_array().iter().zip(want.to_array()).enumerate() {
-        assert_eq!(
-            a.to_bits(),
-            b.to_bits(),
-            "{what}, point {k} ({}): column {} is {a:e}, a fresh simulator gives {b:e}",
+        let same = if tolerance == 0.0 {
+            a.to_bits() == b.to_bits()
+        } else {
+            (a - b).abs() <= tolerance * b.abs().max(1.0)
+        };
+        assert!(
+            same,
+            "{what}, point {k} ({}): column {} is {a:e}, the reference gives {b:e}",
             grid.describe_point(k),
             metrics::METRICS[i].name
         );
     }
+    assert_eq!(got.events, want.events, "{what}, point {k}: events");
 }
 
 /// Every point two or three ways: the parallel sweep (per-thread reused simulators), one runner
-/// over the grid in order, and (`each_alone`) `metrics::run`; each against a fresh simulator.
+/// over the grid in order, and (`each_alone`) `metrics::run`: bit for bit the same, and within
+/// 1e-10 of a fresh simulator stepped one internal step at a time.
 fn check(sets: &[&str], sweeps: &[&str], stop_time: Option<f64>, each_alone: bool) -> usize {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     let sweeps: Vec<String> = sweeps.iter().map(|s| s.to_string()).collect();
@@ -57,18 +68,31 @@ fn check(sets: &[&str], sweeps: &[&str], stop_time: Option<f64>, each_alone: boo
     let mut runner = Runner::new();
     for (k, par) in parallel.iter().enumerate() {
         let p = grid.params(k).unwrap();
-        let want = fresh(&p, stop_time);
-        assert_bits("run_points", k, &grid, par, &want);
-        assert_bits("Runner", k, &grid, &runner.run(&p, stop_time).unwrap(), &want);
+        assert_agree(
+            "run_points against a fresh simulator",
+            k,
+            &grid,
+            par,
+            &fresh(&p, stop_time),
+            1e-10,
+        );
+        assert_agree("Runner", k, &grid, &runner.run(&p, stop_time).unwrap(), par, 0.0);
         if each_alone {
-            assert_bits("metrics::run", k, &grid, &metrics::run(&p, stop_time).unwrap(), &want);
+            assert_agree(
+                "metrics::run",
+                k,
+                &grid,
+                &metrics::run(&p, stop_time).unwrap(),
+                par,
+                0.0,
+            );
         }
     }
     n
 }
 
 #[test]
-fn the_table1_sweep_is_bit_identical_to_fresh_simulators() {
+fn the_table1_sweep_agrees_with_fresh_simulators() {
     // k̂ ∈ {0.4, 2.5, 10, 250} × F from 0 to 10 step 0.1, μ = 0.1: 404 runs, stick, slip and
     // full stick; F = 0 has no friction modes at all.
     let n = check(&["m2=0.1"], &["k2=0.4,2.5,10,250", "F=0:10:0.1"], None, false);
@@ -76,7 +100,7 @@ fn the_table1_sweep_is_bit_identical_to_fresh_simulators() {
 }
 
 #[test]
-fn other_sweeps_are_bit_identical_too() {
+fn other_sweeps_agree_too() {
     // One DOF (friction on mass 1: a1 has the slip term and is the base's alone while stuck).
     check(&["configuration=1"], &["F=0:10:0.25"], None, true);
     // Damping, another static ratio, and a stop time past the pulse (free vibration after it).

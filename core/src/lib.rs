@@ -35,6 +35,9 @@ mod series;
 #[allow(unsafe_code)]
 pub mod step_matrix;
 pub mod stepper;
+// Sweeps' stepping: host only (the firmware's flash holds no copy of its tables).
+#[cfg(not(target_os = "none"))]
+mod stuck_run;
 
 pub use expm::expm;
 pub use model::Mode;

@@ -8,6 +8,8 @@
 use crate::expm::expm_minus_identity_in_place;
 use crate::params::{Configuration, Excitation, FrictionLaw, ParamError, Params};
 use crate::scalar::Real;
+#[cfg(not(target_os = "none"))]
+use crate::scalar::MAX_TAYLOR_TERMS;
 use crate::series::{self, Series};
 use crate::step_matrix::StepMatrices;
 use nalgebra::{ArrayStorage, SMatrix, SVector};
@@ -103,6 +105,13 @@ pub struct Model<T: Real> {
     /// time: half the latency).
     pub a2_free: Matrix<T>,
     pub a2_stick: Matrix<T>,
+    /// The Taylor coefficients of the peak quantities x1 and x2 (absolute) and x1 − x2 over
+    /// a quiet step, per family (free and sliding, then stuck) and quantity: the k-th term
+    /// (k ≥ 1) is `peak_rows[family][quantity][k − 1]`·x, m/s^k, with the state's constant 1
+    /// replaced by σF (the sliding force's term; see [`Model::configure`]). Host only: the
+    /// firmware's flash would hold a copy of them in [`Model::BLANK`]; it takes the series.
+    #[cfg(not(target_os = "none"))]
+    pub peak_rows: [[[[T; N]; MAX_TAYLOR_TERMS]; 3]; 2],
 }
 
 impl<T: Real> Model<T> {
@@ -137,6 +146,8 @@ impl<T: Real> Model<T> {
         a1_rows: [[T::ZERO; N]; 4],
         a2_free: Matrix::from_array_storage(ArrayStorage([[T::ZERO; N]; N])),
         a2_stick: Matrix::from_array_storage(ArrayStorage([[T::ZERO; N]; N])),
+        #[cfg(not(target_os = "none"))]
+        peak_rows: [[[[T::ZERO; N]; MAX_TAYLOR_TERMS]; 3]; 2],
     };
 
     /// Validates `params` and precomputes the flows for an internal step no longer than
@@ -240,7 +251,7 @@ impl<T: Real> Model<T> {
 
         // Validated and computed: from here on nothing fails.
         self.steps.set_slip(&e_unit, fv, &a_fv, fm);
-        self.steps.set_stick(&e_stick, &r_stick, &r_stick_dot);
+        self.steps.set_stick(&e_stick, &r_stick, &r_stick_dot, &[]);
         self.params = p;
         (self.fz, self.fv, self.fm) = (fz, fv, T::of(fm));
         self.tp = T::of(tp);
@@ -270,6 +281,8 @@ impl<T: Real> Model<T> {
         self.growth_stick = series::moving_norm(&self.a_stick, &self.taylor_weights);
         self.a_slip_col = Vector::zeros();
         self.a_slip_col[fv] = T::of(-1.0 / fm);
+        #[cfg(not(target_os = "none"))]
+        self.set_peak_rows();
         self.r_stick = Vector::from(r_stick.map(T::of));
         self.r_stick_dot = Vector::from(r_stick_dot.map(T::of));
         self.set_friction(p.F)
@@ -287,6 +300,48 @@ impl<T: Real> Model<T> {
         self.modes = p.friction_law == FrictionLaw::Coulomb && p.F > 0.0;
         self.set_a1_rows();
         Ok(())
+    }
+
+    /// [`Model::peak_rows`] from the mode matrices. A quantity c·x has the terms c·A^k x/k!;
+    /// with B the matrix without its constant column (zero but for sliding) and w the sliding
+    /// column per σF, A^k x = B^k x + σF·B^(k−1) w, so row k is c·B^k/k! with c·B^(k−1) w/k!
+    /// in the constant slot. The base displacement is part of c: −(U/2)·c for the pulse (its
+    /// constant U/2 has no later terms); for an external input, which c and s integrate to,
+    /// (c/2)·τ² + (s/6)·τ³ (its velocity term comes from the state). In T, like the series.
+    #[cfg(not(target_os = "none"))]
+    fn set_peak_rows(&mut self) {
+        let pulse = self.params.excitation == Excitation::VersedSine;
+        for (family, rows) in self.peak_rows.iter_mut().enumerate() {
+            let a = if family == 1 { &self.a_stick } else { &self.a_free };
+            for (q, rows) in rows.iter_mut().enumerate() {
+                let mut c = [T::zero(); N];
+                match q {
+                    0 => c[Z1] = T::one(),
+                    1 => c[Z2] = T::one(),
+                    _ => (c[Z1], c[Z2]) = (T::one(), -T::one()),
+                }
+                if pulse && q < 2 {
+                    c[HC] = -self.half_u;
+                }
+                for (k, row) in rows.iter_mut().enumerate().take(T::TAYLOR_TERMS) {
+                    let inv = T::one() / T::of(k as f64 + 1.0);
+                    let slip = if family == 0 {
+                        self.a_slip_col.dot(&Vector::from(c)) * inv
+                    } else {
+                        T::zero()
+                    };
+                    c = core::array::from_fn(|j| (0..N).fold(T::zero(), |sum, l| sum + c[l] * a[(l, j)]) * inv);
+                    *row = c;
+                    row[ONE] = slip;
+                    // The external base's terms (c/2)·τ² and (s/6)·τ³: in the row, not carried on.
+                    match (pulse || q == 2, k + 1) {
+                        (false, 2) => row[HC] += T::of(0.5),
+                        (false, 3) => row[HS] += T::of(1.0 / 6.0),
+                        _ => {}
+                    }
+                }
+            }
+        }
     }
 
     /// [`Model::a1_rows`] from the mode matrices: row V1 of A, plus the base acceleration

@@ -18,13 +18,20 @@ pub const Q_END: usize = 6;
 pub const QDOT_END: usize = 7;
 pub const Q_START: usize = 8;
 pub const QDOT_START: usize = 9;
+/// Internal steps in the longest stuck run (see [`crate::stepper::Simulator::step_internals`]).
+pub const MAX_RUN: usize = 3;
+/// Rows of a stuck run's product: a step's rows, then a1 after each internal step of the
+/// run but its last (12: whole 256-bit vectors).
+pub const RUN_ROWS: usize = ROWS + MAX_RUN - 1;
+/// Row of a1 after the first internal step of a stuck run, m/s².
+pub const A1_AFTER_FIRST: usize = ROWS;
 
 const _: () = assert!(ONE == MOVING && N == MOVING + 1);
 
 /// One step's increments and event quantities: `x(h) − x(0)` in rows `..MOVING`.
-pub type Product<T> = [T; ROWS];
+pub type Product<T, const R: usize = ROWS> = [T; R];
 
-/// The step matrices of one internal step h.
+/// The step matrices of one internal step h (or, with `R` = [`RUN_ROWS`], of a stuck run).
 ///
 /// The event quantity of the sliding modes is the friction DOF's relative velocity v_j (m/s)
 /// and its rate (m/s²), without the slip direction σ (the caller applies it); of the stuck
@@ -32,31 +39,35 @@ pub type Product<T> = [T; ROWS];
 #[derive(Clone, Debug)]
 // Aligned so that every f64 column (80 bytes) is too: SSE2 folds only aligned loads.
 #[repr(C, align(16))]
-pub struct StepMatrices<T> {
+pub struct StepMatrices<T, const R: usize = ROWS> {
     /// Columns of the free/sliding family (sliding adds σF·`unit` to the constant column),
     /// then of the stuck mode.
-    cols: [[Product<T>; MOVING]; 2],
+    cols: [[Product<T, R>; MOVING]; 2],
     /// Constant column per newton of friction resisting positive slip.
-    unit: Product<T>,
+    unit: Product<T, R>,
     /// Constant columns of Free, SlipPos, SlipNeg and Stick (in `Mode`'s order) at the current F.
-    konst: [Product<T>; 4],
+    konst: [Product<T, R>; 4],
 }
 
 /// Writes the step product's columns for the flow increment `e` = Φ − I (f64, 7×7; its constant
-/// column read as zero unless `with_konst`) and the event rows q = `lq`·x, q' = `ld`·x: the
-/// moving states' columns into `cols`, the constant one into `konst`. Column by column, so that
-/// no f64 copy of the whole is made (the firmware's stack).
-fn write_columns<T: Real>(
+/// column read as zero unless `with_konst`), the event rows q = `lq`·x, q' = `ld`·x and the
+/// `extra` rows after them (linear functions of the state at the start): the moving states'
+/// columns into `cols`, the constant one into `konst`. Column by column, so that no f64 copy
+/// of the whole is made (the firmware's stack).
+fn write_columns<T: Real, const R: usize>(
     e: &SMatrix<f64, N, N>,
     with_konst: bool,
-    lq: &[f64; N],
-    ld: &[f64; N],
-    cols: &mut [Product<T>; MOVING],
-    konst: &mut Product<T>,
+    (lq, ld): (&[f64; N], &[f64; N]),
+    extra: &[[f64; N]],
+    cols: &mut [Product<T, R>; MOVING],
+    konst: &mut Product<T, R>,
 ) {
     for j in 0..N {
         let e_ij = |i: usize| if j == ONE && !with_konst { 0.0 } else { e[(i, j)] };
-        let mut col = [0.0; ROWS];
+        let mut col = [0.0; R];
+        for (c, row) in col.iter_mut().skip(ROWS).zip(extra) {
+            *c = row[j];
+        }
         for (i, c) in col.iter_mut().enumerate().take(MOVING) {
             *c = e_ij(i);
         }
@@ -70,14 +81,73 @@ fn write_columns<T: Real>(
     }
 }
 
-impl<T: Real> StepMatrices<T> {
+impl<T: Real, const R: usize> StepMatrices<T, R> {
     /// All zero: advances nothing (storage for a model before its first configuration).
     pub const ZERO: Self = StepMatrices {
-        cols: [[[T::ZERO; ROWS]; MOVING]; 2],
-        unit: [T::ZERO; ROWS],
-        konst: [[T::ZERO; ROWS]; 4],
+        cols: [[[T::ZERO; R]; MOVING]; 2],
+        unit: [T::ZERO; R],
+        konst: [[T::ZERO; R]; 4],
     };
 
+    /// Sets the stuck mode from its increment `e`, the rows of f_req and its rate, and the
+    /// `extra` rows (a stuck run's a1 after its internal steps).
+    pub fn set_stick(&mut self, e: &SMatrix<f64, N, N>, r: &[f64; N], r_dot: &[f64; N], extra: &[[f64; N]]) {
+        let [.., stick] = &mut self.konst;
+        write_columns(e, true, (r, r_dot), extra, &mut self.cols[1], stick);
+    }
+
+    /// The stuck mode's increment Φ − I over the step, from its product's columns.
+    pub fn stick_increment(&self) -> SMatrix<f64, N, N> {
+        SMatrix::from_fn(|i, j| match (i < MOVING, j < MOVING) {
+            (false, _) => 0.0,
+            (true, true) => self.cols[1][j][i].as_f64(),
+            (true, false) => self.konst[3][i].as_f64(),
+        })
+    }
+
+    /// The step product of `mode` at state `x`: by 256-bit vectors where the CPU has AVX,
+    /// else by SSE2's 128-bit ones. Both do the same IEEE multiplies and adds in the same order
+    /// (no fused multiply–add), so the results are identical bit for bit.
+    #[inline]
+    pub fn product(&self, mode: Mode, x: &[T; N]) -> Product<T, R> {
+        #[cfg(target_arch = "x86_64")]
+        if avx::available() {
+            // SAFETY: CPUID and XGETBV say the CPU and the OS support AVX.
+            return unsafe { self.product_avx(mode, x) };
+        }
+        self.product_portable(mode, x)
+    }
+
+    /// Out of line: inlined, the compiler drops the padding rows and then vectorizes only part
+    /// of the rest (measured: more instructions).
+    #[inline(never)]
+    fn product_portable(&self, mode: Mode, x: &[T; N]) -> Product<T, R> {
+        self.product_body(mode, x)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    #[inline(never)]
+    unsafe fn product_avx(&self, mode: Mode, x: &[T; N]) -> Product<T, R> {
+        self.product_body(mode, x)
+    }
+
+    #[inline(always)]
+    fn product_body(&self, mode: Mode, x: &[T; N]) -> Product<T, R> {
+        // Indices, not a choice of references: the compiler then knows every column is aligned.
+        let cols = &self.cols[(mode == Mode::Stick) as usize];
+        let konst = &self.konst[mode as usize];
+        let mut y = *konst;
+        for (col, &xj) in cols.iter().zip(x.iter()) {
+            for (yi, &c) in y.iter_mut().zip(col.iter()) {
+                *yi += c * xj;
+            }
+        }
+        y
+    }
+}
+
+impl<T: Real> StepMatrices<T> {
     /// Sets the sliding family from the free increment `e_unit` (Φ − I of the free system with a
     /// unit friction force in its constant column), the friction DOF's velocity index `fv`, the
     /// free system's row `a_fv` of that velocity, and its mass `fm` (kg).
@@ -85,7 +155,7 @@ impl<T: Real> StepMatrices<T> {
         let mut lq = [0.0; N];
         lq[fv] = 1.0;
         let [free, ..] = &mut self.konst;
-        write_columns(e_unit, false, &lq, a_fv, &mut self.cols[0], free);
+        write_columns(e_unit, false, (&lq, a_fv), &[], &mut self.cols[0], free);
         // Per newton: the increments gain Φ's friction column u, and q' = a_fv·x − σF/m at both ends.
         let u = e_unit.column(ONE);
         let mut unit = [0.0; ROWS];
@@ -98,58 +168,11 @@ impl<T: Real> StepMatrices<T> {
         self.unit = unit.map(T::of);
     }
 
-    /// Sets the stuck mode from its increment `e` and the rows of f_req and its rate.
-    pub fn set_stick(&mut self, e: &SMatrix<f64, N, N>, r: &[f64; N], r_dot: &[f64; N]) {
-        let [.., stick] = &mut self.konst;
-        write_columns(e, true, r, r_dot, &mut self.cols[1], stick);
-    }
-
     /// Sets the sliding modes' constant columns for the kinetic friction `f` (N).
     pub fn set_friction(&mut self, f: T) {
         for (k, sigma) in [(1, f), (2, -f)] {
             self.konst[k] = core::array::from_fn(|i| self.konst[0][i] + sigma * self.unit[i]);
         }
-    }
-
-    /// The step product of `mode` at state `x`: by 256-bit vectors where the CPU has AVX,
-    /// else by SSE2's 128-bit ones. Both do the same IEEE multiplies and adds in the same order
-    /// (no fused multiply–add), so the results are identical bit for bit.
-    #[inline]
-    pub fn product(&self, mode: Mode, x: &[T; N]) -> Product<T> {
-        #[cfg(target_arch = "x86_64")]
-        if avx::available() {
-            // SAFETY: CPUID and XGETBV say the CPU and the OS support AVX.
-            return unsafe { self.product_avx(mode, x) };
-        }
-        self.product_portable(mode, x)
-    }
-
-    /// Out of line: inlined, the compiler drops the padding rows and then vectorizes only part
-    /// of the rest (measured: more instructions).
-    #[inline(never)]
-    fn product_portable(&self, mode: Mode, x: &[T; N]) -> Product<T> {
-        self.product_body(mode, x)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
-    #[inline(never)]
-    unsafe fn product_avx(&self, mode: Mode, x: &[T; N]) -> Product<T> {
-        self.product_body(mode, x)
-    }
-
-    #[inline(always)]
-    fn product_body(&self, mode: Mode, x: &[T; N]) -> Product<T> {
-        // Indices, not a choice of references: the compiler then knows every column is aligned.
-        let cols = &self.cols[(mode == Mode::Stick) as usize];
-        let konst = &self.konst[mode as usize];
-        let mut y = *konst;
-        for (col, &xj) in cols.iter().zip(x.iter()) {
-            for (yi, &c) in y.iter_mut().zip(col.iter()) {
-                *yi += c * xj;
-            }
-        }
-        y
     }
 }
 

@@ -7,6 +7,8 @@ use crate::poly::Poly;
 use crate::scalar::Real;
 use crate::series::Series;
 use crate::step_matrix::{MOVING, QDOT_END, QDOT_START, Q_END, Q_START};
+#[cfg(not(target_os = "none"))]
+use crate::{step_matrix::A1_AFTER_FIRST, stuck_run::StuckRun};
 use serde::{Deserialize, Serialize};
 
 /// At most this many transitions are located in one internal step; past it the rest of the
@@ -104,6 +106,9 @@ pub struct State<T> {
 pub struct Simulator<T: Real> {
     s: State<T>,
     model: Model<T>,
+    /// Off unless [`Simulator::enable_stuck_runs`] (a sweep's stepping; not on the firmware).
+    #[cfg(not(target_os = "none"))]
+    run: StuckRun<T>,
 }
 
 fn dot<T: Real>(a: &Vector<T>, b: &Vector<T>) -> T {
@@ -144,6 +149,23 @@ fn may_reach_zero<T: Real>(g0: T, d0: T, g1: T, d1: T, tau: T) -> bool {
     g1 <= T::zero() || g0 < T::zero() || cubic_reaches_margin(g0, d0 * tau, g1, d1 * tau)
 }
 
+/// The bulge of [`Simulator::peaks_in_reach`]'s screen per τ·(|v0| + |v1|).
+const BULGE: f64 = 0.25;
+
+/// Raises `peak` to |p| at an extremum of the polynomial p inside [0, t_stop] (`d`: scratch).
+#[inline(never)]
+fn raise_peak<T: Real>(p: &Poly<T>, d: &mut Poly<T>, t_stop: T, peak: &mut T) {
+    // Σ|c_k|·t^k bounds |p| on [0, t_stop]: below the running peak, no extremum can matter
+    // (enlarged by far more than its rounding, so rounding never skips one).
+    if p.bound(t_stop) * (T::one() + T::EPS * T::of(64.0)) < *peak {
+        return;
+    }
+    p.derivative_into(d);
+    if let Some(r) = d.sign_change_within(t_stop) {
+        *peak = peak.max(p.eval(r).abs());
+    }
+}
+
 /// Samples the Hermite cubic with end values g0, g1 and scaled slopes m0, m1 for a value within
 /// its error margin 0.02·(|m0| + |m1|) of zero.
 #[cold]
@@ -170,6 +192,8 @@ impl<T: Real> Simulator<T> {
     pub const BLANK: Self = Simulator {
         model: Model::BLANK,
         s: Self::REST,
+        #[cfg(not(target_os = "none"))]
+        run: StuckRun::OFF,
     };
 
     /// [`Simulator::new`] in place, without simulator-sized temporaries (the firmware builds
@@ -177,6 +201,10 @@ impl<T: Real> Simulator<T> {
     /// it is at rest at t = 0.
     pub fn configure(&mut self, params: &Params, h: f64) -> Result<(), ParamError> {
         self.model.configure(params, h)?;
+        #[cfg(not(target_os = "none"))]
+        {
+            self.run.multiple = 1;
+        }
         self.reset();
         Ok(())
     }
@@ -346,6 +374,70 @@ impl<T: Real> Simulator<T> {
     /// that reads every internal step of a longer step (a sweep's acceleration figures).
     pub fn step_internal(&mut self) {
         self.step_by(self.model.h);
+    }
+
+    /// Lets [`Simulator::step_internals`] take runs of stuck steps, for these parameters (off
+    /// again after [`Simulator::configure`]; a change of F keeps them: the stuck flow has none).
+    #[cfg(not(target_os = "none"))]
+    pub fn enable_stuck_runs(&mut self) {
+        self.run = StuckRun::new(&self.model);
+    }
+
+    /// Up to `max` (≥ 1) internal steps like [`Simulator::step_internal`], calling `each` with
+    /// a1 (m/s²) after each of them; returns how many. Several only while provably stuck
+    /// throughout, and only with [`Simulator::enable_stuck_runs`]: then one product takes the
+    /// whole run and gives a1 after each of its steps (state and a1 agree with single steps
+    /// to rounding).
+    #[cfg(not(target_os = "none"))]
+    pub fn step_internals(&mut self, max: usize, mut each: impl FnMut(T)) -> usize {
+        let m = self.run.multiple;
+        if m > 1 && max >= m && self.s.mode == Mode::Stick && self.stuck_run(&mut each) {
+            return m;
+        }
+        self.step_internal();
+        each(self.a1());
+        1
+    }
+
+    /// A run of [`StuckRun::multiple`] internal steps while stuck, if its screens (the quiet
+    /// step's, over the whole run) prove that the mass stays stuck and no peak is passed.
+    #[cfg(not(target_os = "none"))]
+    fn stuck_run(&mut self, each: &mut impl FnMut(T)) -> bool {
+        let (m, s) = (&self.model, &self.s);
+        let h = m.h;
+        let span = h * T::of(self.run.multiple as f64);
+        let held = m.params.excitation == Excitation::VersedSine || s.x[HS] == T::zero();
+        let applies = held
+            && !s.just_switched
+            && s.window_left <= T::zero()
+            && m.params.friction_law == FrictionLaw::Coulomb
+            && !(s.pulse_active && self.ends_within((m.tp - s.t) + s.t_lost, span));
+        if !applies {
+            return false;
+        }
+        let x0 = &s.x;
+        let y = self.run.steps.product(Mode::Stick, x0);
+        let x1: [T; N] = core::array::from_fn(|i| if i < MOVING { x0[i] + y[i] } else { x0[i] });
+        let (f0, d0, f1, d1) = (y[Q_START], y[QDOT_START], y[Q_END], y[QDOT_END]);
+        let fs = m.f_static;
+        if may_reach_zero(fs - f0, -d0, fs - f1, -d1, span) || may_reach_zero(fs + f0, d0, fs + f1, d1, span) {
+            return false;
+        }
+        let base = self.base_motion(x0, &x1, span);
+        if self.peaks_in_reach(x0, &x1, span, base) != [false; 3] {
+            return false;
+        }
+        for &a1 in y.iter().skip(A1_AFTER_FIRST).take(self.run.multiple - 1) {
+            each(a1);
+        }
+        self.accept_with_base(T::zero(), &x1, span, base[1]);
+        self.s.window_events = 0;
+        // Step by step, so that the time is the single steps' bit for bit.
+        for _ in 0..self.run.multiple {
+            self.add_time(h);
+        }
+        each(self.a1());
+        true
     }
 
     /// [`Simulator::advance`] by `dt` (s), a multiple of the internal step, with nothing to
@@ -586,13 +678,17 @@ impl<T: Real> Simulator<T> {
     }
 
     /// Which of |x1|, |x2| and |x1 − x2| could reach beyond its running peak inside the step?
-    /// Only one whose velocity changes sign, and only if the endpoint values plus a generous
-    /// bulge (τ·(|v0| + |v1|); the velocity passes through zero in between) reach the peak.
+    /// Only one whose velocity changes sign, and only if the larger end value plus a bulge
+    /// of 0.25·τ·(|v0| + |v1|) reaches the peak. The Hermite cubic through the ends rises at
+    /// most 4/27·τ·(|v0| + |v1|) above its larger end (its slope basis functions), 0.148; a
+    /// motion of rates up to ω over τ ≤ 0.5/ω, at most tan(ωτ/4)/(2ωτ) ≤ 0.128 (the top
+    /// frequency's extremum mid-step, the worst case found by search over sums of modes).
     #[inline(always)]
     fn peaks_in_reach(&self, x0: &[T; N], x1: &[T; N], tau: T, base: [(T, T); 2]) -> [bool; 3] {
         let [(u0, vb0), (u1, vb1)] = base;
         let beyond = |q0: T, d0: T, q1: T, d1: T, peak: T| {
-            ((d0 < T::zero()) != (d1 < T::zero())) && greater(q0.abs(), q1.abs()) + tau * (d0.abs() + d1.abs()) >= peak
+            ((d0 < T::zero()) != (d1 < T::zero()))
+                && greater(q0.abs(), q1.abs()) + tau * (d0.abs() + d1.abs()) * T::of(BULGE) >= peak
         };
         let p = &self.s.peak;
         let two = self.model.params.dofs() == 2;
@@ -759,10 +855,60 @@ impl<T: Real> Simulator<T> {
             (false, 3) => s0 / T::of(6.0),
             (false, _) => T::zero(),
         };
+        self.raise_peaks(n, t_stop, which, |i, k| match i {
+            0 => u[k][Z1] + base(k),
+            1 => u[k][Z2] + base(k),
+            _ => u[k][Z1] - u[k][Z2],
+        })
+    }
+
+    /// [`Self::peaks_through`] a whole quiet step from `x0`, by the model's peak rows: the
+    /// quantities' terms without the state's series.
+    #[cfg(not(target_os = "none"))]
+    #[inline(never)]
+    fn peaks_over_step(&self, x0: &[T; N], which: [bool; 3]) -> [T; 3] {
+        let m = &self.model;
+        let rows = &m.peak_rows[(self.s.mode == Mode::Stick) as usize];
+        let mut x = *x0;
+        x[ONE] = self.s.mode.sigma::<T>() * m.f_kin;
+        let (u0, vb) = (self.base().0, self.s.vb);
+        let external = m.params.excitation == Excitation::External;
+        self.raise_peaks(T::TAYLOR_TERMS, m.h, which, |i, k| {
+            match (k.checked_sub(1).and_then(|k| rows.get(i)?.get(k)), i) {
+                (Some(row), _) => {
+                    let (mut even, mut odd) = (row[N - 1] * x[N - 1], T::zero());
+                    for j in 0..N / 2 {
+                        even += row[2 * j] * x[2 * j];
+                        odd += row[2 * j + 1] * x[2 * j + 1];
+                    }
+                    even + odd + if external && k == 1 && i < 2 { vb } else { T::zero() }
+                }
+                (None, 0) => x0[Z1] + u0,
+                (None, 1) => x0[Z2] + u0,
+                (None, _) => x0[Z1] - x0[Z2],
+            }
+        })
+    }
+
+    /// [`Self::peaks_through`] a whole quiet step from `x0` by the state's series (the
+    /// firmware, which has no peak rows).
+    #[cfg(target_os = "none")]
+    #[inline(never)]
+    fn peaks_over_step(&self, x0: &[T; N], which: [bool; 3]) -> [T; 3] {
+        let mut series = Series::EMPTY;
+        self.model.expand(&mut series, self.s.mode, x0, self.model.h);
+        self.peaks_through(&series, self.model.h, which)
+    }
+
+    /// The running peaks raised by the extrema within [0, t_stop] of the quantities `which`
+    /// selects (of |x1|, |x2|, |x1 − x2|), whose k-th Taylor terms are `term(quantity, k)`,
+    /// k = 0..=n.
+    #[inline(always)]
+    fn raise_peaks(&self, n: usize, t_stop: T, which: [bool; 3], term: impl Fn(usize, usize) -> T) -> [T; 3] {
         let mut peaks = self.s.peak;
         // Two polynomial buffers serve all three quantities (the firmware's stack).
         let (mut p, mut d) = (Poly::zero(n), Poly::zero(n));
-        let quantities = if m.params.dofs() == 2 { 3 } else { 1 };
+        let quantities = if self.model.params.dofs() == 2 { 3 } else { 1 };
         for (i, (peak, _)) in peaks
             .iter_mut()
             .zip(which)
@@ -770,33 +916,12 @@ impl<T: Real> Simulator<T> {
             .take(quantities)
             .filter(|(_, (_, w))| *w)
         {
-            for (k, (c, u)) in p.c.iter_mut().zip(u).enumerate().take(n + 1) {
-                *c = match i {
-                    0 => u[Z1] + base(k),
-                    1 => u[Z2] + base(k),
-                    _ => u[Z1] - u[Z2],
-                };
+            for (k, c) in p.c.iter_mut().enumerate().take(n + 1) {
+                *c = term(i, k);
             }
-            // Σ|c_k|·t^k bounds |p| on [0, t_stop]: below the running peak, no extremum can
-            // matter (enlarged by far more than its rounding, so rounding never skips one).
-            if p.bound(t_stop) * (T::one() + T::EPS * T::of(64.0)) < *peak {
-                continue;
-            }
-            p.derivative_into(&mut d);
-            if let Some(r) = d.sign_change_within(t_stop) {
-                *peak = peak.max(p.eval(r).abs());
-            }
+            raise_peak(&p, &mut d, t_stop, peak);
         }
         peaks
-    }
-
-    /// [`Self::peaks_through`] a whole quiet step from `x0`: the step product gives the end,
-    /// the series only the extrema.
-    #[inline(never)]
-    fn peaks_over_step(&self, x0: &[T; N], which: [bool; 3]) -> [T; 3] {
-        let mut series = Series::EMPTY;
-        self.model.expand(&mut series, self.s.mode, x0, self.model.h);
-        self.peaks_through(&series, self.model.h, which)
     }
 
     /// Enters mode `to` at time `time` (s) and counts the transition.

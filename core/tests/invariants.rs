@@ -192,3 +192,55 @@ fn a1_alone_equals_the_a1_output_bit_for_bit() {
         }
     }
 }
+
+#[test]
+fn stuck_runs_agree_with_single_steps() {
+    // Runs of stuck steps (one product for up to three internal steps) against one step at a
+    // time: a1 after every internal step and every output at 3 T_p, within 1e-9. The cases
+    // all stick for stretches (the Table 1 design at high F, the single-DOF mass held, an
+    // external input held), so every one takes runs.
+    let mut all = cases();
+    all.push(params(&[("k2", 250.0), ("F", 8.0)]));
+    all.push(params(&[("k2", 2.5), ("F", 6.0)]));
+    all.push(params(&[("configuration", 1.0), ("F", 6.0)]));
+    all.push(params(&[("excitation", 0.0), ("F", 0.5)]));
+    for p in all {
+        let tp = p.effective_pulse_duration().max(1.0);
+        let (mut one, mut runs) = (
+            Simulator::<f64>::new(&p, tp).unwrap(),
+            Simulator::<f64>::new(&p, tp).unwrap(),
+        );
+        runs.enable_stuck_runs();
+        if p.excitation == isolator_core::Excitation::External {
+            // A held base acceleration that sticks the mass until it is released.
+            for sim in [&mut one, &mut runs] {
+                sim.set_base_acceleration(0.2).unwrap();
+            }
+        }
+        let steps = (3.0 * tp / one.internal_step()).round() as usize;
+        let mut expected = Vec::with_capacity(steps);
+        for _ in 0..steps {
+            one.step_internal();
+            expected.push(one.a1());
+        }
+        let (mut got, mut runs_taken) = (Vec::with_capacity(steps), 0);
+        while got.len() < steps {
+            let n = runs.step_internals(steps - got.len(), |a| got.push(a));
+            runs_taken += (n > 1) as usize;
+        }
+        for (k, (a, b)) in expected.iter().zip(&got).enumerate() {
+            assert!((a - b).abs() <= 1e-9 * (1.0 + a.abs()), "{p:?} step {k}: a1 {a} vs {b}");
+        }
+        let (oa, ob) = (one.outputs().to_array(), runs.outputs().to_array());
+        for i in 0..oa.len() {
+            assert!(
+                (oa[i] - ob[i]).abs() <= 1e-9 * (1.0 + oa[i].abs()),
+                "{p:?} output {i}: {} vs {}",
+                oa[i],
+                ob[i]
+            );
+        }
+        assert_eq!(one.time().to_bits(), runs.time().to_bits(), "{p:?}");
+        assert!(runs_taken > 0, "{p:?}: no run taken");
+    }
+}
