@@ -403,24 +403,15 @@ impl<T: Real> Simulator<T> {
     /// step's, over the whole run) prove that the mass stays stuck and no peak is passed.
     #[cfg(not(target_os = "none"))]
     fn stuck_run(&mut self, each: &mut impl FnMut(T)) -> bool {
-        let (m, s) = (&self.model, &self.s);
-        let h = m.h;
+        let h = self.model.h;
         let span = h * T::of(self.run.multiple as f64);
-        let held = m.params.excitation == Excitation::VersedSine || s.x[HS] == T::zero();
-        let applies = held
-            && !s.just_switched
-            && s.window_left <= T::zero()
-            && m.params.friction_law == FrictionLaw::Coulomb
-            && !(s.pulse_active && self.ends_within((m.tp - s.t) + s.t_lost, span));
-        if !applies {
+        if !(self.input_held() && self.quiet_applies(span)) {
             return false;
         }
-        let x0 = &s.x;
+        let x0 = &self.s.x;
         let y = self.run.steps.product(Mode::Stick, x0);
         let x1: [T; N] = core::array::from_fn(|i| if i < MOVING { x0[i] + y[i] } else { x0[i] });
-        let (f0, d0, f1, d1) = (y[Q_START], y[QDOT_START], y[Q_END], y[QDOT_END]);
-        let fs = m.f_static;
-        if may_reach_zero(fs - f0, -d0, fs - f1, -d1, span) || may_reach_zero(fs + f0, d0, fs + f1, d1, span) {
+        if self.may_break_loose(&y, span) {
             return false;
         }
         let base = self.base_motion(x0, &x1, span);
@@ -444,8 +435,7 @@ impl<T: Real> Simulator<T> {
     /// validate: the pulse, or an input held since the last step.
     #[inline]
     fn step_by(&mut self, dt: T) {
-        let held = self.model.params.excitation == Excitation::VersedSine || self.s.x[HS] == T::zero();
-        if !held {
+        if !self.input_held() {
             let a = self.s.x[HC];
             let _ = self.advance(dt, a, a);
         } else {
@@ -458,15 +448,9 @@ impl<T: Real> Simulator<T> {
 
     /// The common case: a call of exactly one internal step `dt` (s) that provably crosses
     /// nothing, taken by one matrix–vector product. Says whether it was tried and taken.
-    #[inline]
+    #[inline(always)]
     fn try_quiet_step(&mut self, dt: T) -> Quiet {
-        let applies = dt == self.model.h
-            && dt > T::zero()
-            && !self.s.just_switched
-            && self.s.window_left <= T::zero()
-            && self.model.params.friction_law == FrictionLaw::Coulomb
-            && !(self.s.pulse_active && self.ends_within((self.model.tp - self.s.t) + self.s.t_lost, dt));
-        if !applies {
+        if !(dt == self.model.h && dt > T::zero() && self.quiet_applies(dt)) {
             return Quiet::NotApplicable;
         }
         if !self.quiet_step(self.model.has_modes()) {
@@ -476,6 +460,23 @@ impl<T: Real> Simulator<T> {
         self.s.window_events = 0;
         self.add_time(dt);
         Quiet::Taken
+    }
+
+    /// The pulse, or an external input held since the last step (no ramp to follow).
+    #[inline]
+    fn input_held(&self) -> bool {
+        self.model.params.excitation == Excitation::VersedSine || self.s.x[HS] == T::zero()
+    }
+
+    /// May a stretch of `span` (s) from now be taken as one product? Not right after a
+    /// transition, nor inside an event window, nor for a smoothed law, nor across the pulse end.
+    #[inline]
+    fn quiet_applies(&self, span: T) -> bool {
+        let (m, s) = (&self.model, &self.s);
+        !s.just_switched
+            && s.window_left <= T::zero()
+            && m.params.friction_law == FrictionLaw::Coulomb
+            && !(s.pulse_active && self.ends_within((m.tp - s.t) + s.t_lost, span))
     }
 
     /// The step of [`Simulator::step`], s.
@@ -637,11 +638,7 @@ impl<T: Real> Simulator<T> {
                     let sg = mode.sigma::<T>();
                     may_reach_zero(sg * x0[m.fv], sg * y[QDOT_START], sg * x1[m.fv], sg * y[QDOT_END], h)
                 }
-                Mode::Stick => {
-                    let (f0, d0, f1, d1) = (y[Q_START], y[QDOT_START], y[Q_END], y[QDOT_END]);
-                    let fs = m.f_static;
-                    may_reach_zero(fs - f0, -d0, fs - f1, -d1, h) || may_reach_zero(fs + f0, d0, fs + f1, d1, h)
-                }
+                Mode::Stick => self.may_break_loose(&y, h),
                 Mode::Free => false,
             };
         if may_transition {
@@ -654,6 +651,15 @@ impl<T: Real> Simulator<T> {
         }
         self.accept_with_base(y[m.fz], &x1, h, base[1]);
         true
+    }
+
+    /// Could a stuck mass break loose within `tau` (s)? The margins Fs ∓ f_req from a
+    /// product's event rows `y` (a step's or a stuck run's; the same row layout).
+    #[inline(always)]
+    fn may_break_loose<const R: usize>(&self, y: &[T; R], tau: T) -> bool {
+        let (f0, d0, f1, d1) = (y[Q_START], y[QDOT_START], y[Q_END], y[QDOT_END]);
+        let fs = self.model.f_static;
+        may_reach_zero(fs - f0, -d0, fs - f1, -d1, tau) || may_reach_zero(fs + f0, d0, fs + f1, d1, tau)
     }
 
     /// Base displacement (m) and velocity (m/s) at the start of a segment and at its end after `tau`.
