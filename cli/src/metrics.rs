@@ -164,7 +164,7 @@ impl Runner {
         } else {
             self.configured = None;
             self.sim.configure(params, duration).map_err(|e| anyhow!("{e}"))?;
-            self.sim.enable_stuck_runs();
+            self.sim.enable_runs();
             self.configured = Some((*params, duration));
         }
         simulate(&mut self.sim, duration)
@@ -181,9 +181,11 @@ fn simulate(sim: &mut Simulator<f64>, duration: f64) -> Result<RunMetrics> {
     let mut a_prev = sim.a1();
     let mut peak_a1 = a_prev.abs();
     let mut jump: f64 = 0.0;
+    // Plain comparisons (a1 is finite): `f64::max` also sorts out NaN, at twice the cost.
+    let greater = |a: f64, b: f64| if b > a { b } else { a };
     let mut after_step = |a: f64| {
-        peak_a1 = peak_a1.max(a.abs());
-        jump = jump.max((a - a_prev).abs());
+        peak_a1 = greater(peak_a1, a.abs());
+        jump = greater(jump, (a - a_prev).abs());
         a_prev = a;
     };
     let mut taken = 0;

@@ -37,7 +37,7 @@ pub mod step_matrix;
 pub mod stepper;
 // Sweeps' stepping: host only (the firmware's flash holds no copy of its tables).
 #[cfg(not(target_os = "none"))]
-mod stuck_run;
+mod run;
 
 pub use expm::expm;
 pub use model::Mode;

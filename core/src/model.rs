@@ -251,7 +251,7 @@ impl<T: Real> Model<T> {
 
         // Validated and computed: from here on nothing fails.
         self.steps.set_slip(&e_unit, fv, &a_fv, fm);
-        self.steps.set_stick(&e_stick, &r_stick, &r_stick_dot, &[]);
+        self.steps.set_stick(&e_stick, &r_stick, &r_stick_dot);
         self.params = p;
         (self.fz, self.fv, self.fm) = (fz, fv, T::of(fm));
         self.tp = T::of(tp);

@@ -18,20 +18,30 @@ pub const Q_END: usize = 6;
 pub const QDOT_END: usize = 7;
 pub const Q_START: usize = 8;
 pub const QDOT_START: usize = 9;
-/// Internal steps in the longest stuck run (see [`crate::stepper::Simulator::step_internals`]).
-pub const MAX_RUN: usize = 3;
-/// Rows of a stuck run's product: a step's rows, then a1 after each internal step of the
-/// run but its last (12: whole 256-bit vectors).
-pub const RUN_ROWS: usize = ROWS + MAX_RUN - 1;
-/// Row of a1 after the first internal step of a stuck run, m/s².
-pub const A1_AFTER_FIRST: usize = ROWS;
 
 const _: () = assert!(ONE == MOVING && N == MOVING + 1);
 
 /// One step's increments and event quantities: `x(h) − x(0)` in rows `..MOVING`.
 pub type Product<T, const R: usize = ROWS> = [T; R];
 
-/// The step matrices of one internal step h (or, with `R` = [`RUN_ROWS`], of a stuck run).
+/// A product's result, on x86-64 aligned like the 256-bit stores that write it: an unaligned
+/// store may straddle cache lines, and a load that spans two stores waits for both to retire
+/// instead of being forwarded (measured: a run's screen about 1.5× slower). Elsewhere the
+/// alignment would only pad the stack frames (the firmware's budget).
+#[derive(Clone, Copy, Debug)]
+#[cfg_attr(target_arch = "x86_64", repr(C, align(32)))]
+#[cfg_attr(not(target_arch = "x86_64"), repr(C))]
+pub struct Rows<T, const R: usize>(pub [T; R]);
+
+impl<T, const R: usize> core::ops::Deref for Rows<T, R> {
+    type Target = [T; R];
+    fn deref(&self) -> &[T; R] {
+        &self.0
+    }
+}
+
+/// The step matrices of one internal step h (or, with `R` rows, of a run of them: see the
+/// `run` module).
 ///
 /// The event quantity of the sliding modes is the friction DOF's relative velocity v_j (m/s)
 /// and its rate (m/s²), without the slip direction σ (the caller applies it); of the stuck
@@ -50,24 +60,19 @@ pub struct StepMatrices<T, const R: usize = ROWS> {
 }
 
 /// Writes the step product's columns for the flow increment `e` = Φ − I (f64, 7×7; its constant
-/// column read as zero unless `with_konst`), the event rows q = `lq`·x, q' = `ld`·x and the
-/// `extra` rows after them (linear functions of the state at the start): the moving states'
-/// columns into `cols`, the constant one into `konst`. Column by column, so that no f64 copy
-/// of the whole is made (the firmware's stack).
-fn write_columns<T: Real, const R: usize>(
+/// column read as zero unless `with_konst`) and the event rows q = `lq`·x, q' = `ld`·x: the
+/// moving states' columns into `cols`, the constant one into `konst`. Column by column, so
+/// that no f64 copy of the whole is made (the firmware's stack).
+fn write_columns<T: Real>(
     e: &SMatrix<f64, N, N>,
     with_konst: bool,
     (lq, ld): (&[f64; N], &[f64; N]),
-    extra: &[[f64; N]],
-    cols: &mut [Product<T, R>; MOVING],
-    konst: &mut Product<T, R>,
+    cols: &mut [Product<T>; MOVING],
+    konst: &mut Product<T>,
 ) {
     for j in 0..N {
         let e_ij = |i: usize| if j == ONE && !with_konst { 0.0 } else { e[(i, j)] };
-        let mut col = [0.0; R];
-        for (c, row) in col.iter_mut().skip(ROWS).zip(extra) {
-            *c = row[j];
-        }
+        let mut col = [0.0; ROWS];
         for (i, c) in col.iter_mut().enumerate().take(MOVING) {
             *c = e_ij(i);
         }
@@ -89,19 +94,37 @@ impl<T: Real, const R: usize> StepMatrices<T, R> {
         konst: [[T::ZERO; R]; 4],
     };
 
-    /// Sets the stuck mode from its increment `e`, the rows of f_req and its rate, and the
-    /// `extra` rows (a stuck run's a1 after its internal steps).
-    pub fn set_stick(&mut self, e: &SMatrix<f64, N, N>, r: &[f64; N], r_dot: &[f64; N], extra: &[[f64; N]]) {
-        let [.., stick] = &mut self.konst;
-        write_columns(e, true, (r, r_dot), extra, &mut self.cols[1], stick);
+    /// Sets a family's columns (`stick`: the stuck mode's, else the free and sliding modes')
+    /// from `col(j)`, the product's column for state j; j = ONE: the constant column of Free
+    /// or Stick. Sliding adds σF·`unit` to Free's.
+    pub fn set_columns(&mut self, stick: bool, unit: &[f64; R], col: impl Fn(usize) -> [f64; R]) {
+        let family = stick as usize;
+        for (j, c) in self.cols[family].iter_mut().enumerate() {
+            *c = col(j).map(T::of);
+        }
+        self.konst[if stick { 3 } else { 0 }] = col(ONE).map(T::of);
+        if !stick {
+            self.unit = unit.map(T::of);
+        }
     }
 
-    /// The stuck mode's increment Φ − I over the step, from its product's columns.
-    pub fn stick_increment(&self) -> SMatrix<f64, N, N> {
+    /// Sets the sliding modes' constant columns for the kinetic friction `f` (N).
+    pub fn set_friction(&mut self, f: T) {
+        for (k, sigma) in [(1, f), (2, -f)] {
+            self.konst[k] = core::array::from_fn(|i| self.konst[0][i] + sigma * self.unit[i]);
+        }
+    }
+
+    /// The flow's increment Φ − I over the step of the stuck mode (`stick`) or, with a unit
+    /// friction force resisting positive slip in its constant column, of the free family;
+    /// from the product's columns, in f64.
+    pub fn increment(&self, stick: bool) -> SMatrix<f64, N, N> {
+        let family = stick as usize;
+        let konst = if stick { &self.konst[3] } else { &self.unit };
         SMatrix::from_fn(|i, j| match (i < MOVING, j < MOVING) {
             (false, _) => 0.0,
-            (true, true) => self.cols[1][j][i].as_f64(),
-            (true, false) => self.konst[3][i].as_f64(),
+            (true, true) => self.cols[family][j][i].as_f64(),
+            (true, false) => konst[i].as_f64(),
         })
     }
 
@@ -109,7 +132,7 @@ impl<T: Real, const R: usize> StepMatrices<T, R> {
     /// else by SSE2's 128-bit ones. Both do the same IEEE multiplies and adds in the same order
     /// (no fused multiply–add), so the results are identical bit for bit.
     #[inline]
-    pub fn product(&self, mode: Mode, x: &[T; N]) -> Product<T, R> {
+    pub fn product(&self, mode: Mode, x: &[T; N]) -> Rows<T, R> {
         #[cfg(target_arch = "x86_64")]
         if avx::available() {
             // SAFETY: CPUID and XGETBV say the CPU and the OS support AVX.
@@ -121,25 +144,25 @@ impl<T: Real, const R: usize> StepMatrices<T, R> {
     /// Out of line: inlined, the compiler drops the padding rows and then vectorizes only part
     /// of the rest (measured: more instructions).
     #[inline(never)]
-    fn product_portable(&self, mode: Mode, x: &[T; N]) -> Product<T, R> {
+    fn product_portable(&self, mode: Mode, x: &[T; N]) -> Rows<T, R> {
         self.product_body(mode, x)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
     #[inline(never)]
-    unsafe fn product_avx(&self, mode: Mode, x: &[T; N]) -> Product<T, R> {
+    unsafe fn product_avx(&self, mode: Mode, x: &[T; N]) -> Rows<T, R> {
         self.product_body(mode, x)
     }
 
     #[inline(always)]
-    fn product_body(&self, mode: Mode, x: &[T; N]) -> Product<T, R> {
+    fn product_body(&self, mode: Mode, x: &[T; N]) -> Rows<T, R> {
         // Indices, not a choice of references: the compiler then knows every column is aligned.
         let cols = &self.cols[(mode == Mode::Stick) as usize];
         let konst = &self.konst[mode as usize];
-        let mut y = *konst;
+        let mut y = Rows(*konst);
         for (col, &xj) in cols.iter().zip(x.iter()) {
-            for (yi, &c) in y.iter_mut().zip(col.iter()) {
+            for (yi, &c) in y.0.iter_mut().zip(col.iter()) {
                 *yi += c * xj;
             }
         }
@@ -148,6 +171,12 @@ impl<T: Real, const R: usize> StepMatrices<T, R> {
 }
 
 impl<T: Real> StepMatrices<T> {
+    /// Sets the stuck mode from its increment `e` and the rows of f_req and its rate.
+    pub fn set_stick(&mut self, e: &SMatrix<f64, N, N>, r: &[f64; N], r_dot: &[f64; N]) {
+        let [.., stick] = &mut self.konst;
+        write_columns(e, true, (r, r_dot), &mut self.cols[1], stick);
+    }
+
     /// Sets the sliding family from the free increment `e_unit` (Φ − I of the free system with a
     /// unit friction force in its constant column), the friction DOF's velocity index `fv`, the
     /// free system's row `a_fv` of that velocity, and its mass `fm` (kg).
@@ -155,7 +184,7 @@ impl<T: Real> StepMatrices<T> {
         let mut lq = [0.0; N];
         lq[fv] = 1.0;
         let [free, ..] = &mut self.konst;
-        write_columns(e_unit, false, (&lq, a_fv), &[], &mut self.cols[0], free);
+        write_columns(e_unit, false, (&lq, a_fv), &mut self.cols[0], free);
         // Per newton: the increments gain Φ's friction column u, and q' = a_fv·x − σF/m at both ends.
         let u = e_unit.column(ONE);
         let mut unit = [0.0; ROWS];
@@ -166,13 +195,6 @@ impl<T: Real> StepMatrices<T> {
         unit[QDOT_END] = (0..MOVING).map(|i| a_fv[i] * u[i]).sum::<f64>() - 1.0 / fm;
         unit[QDOT_START] = -1.0 / fm;
         self.unit = unit.map(T::of);
-    }
-
-    /// Sets the sliding modes' constant columns for the kinetic friction `f` (N).
-    pub fn set_friction(&mut self, f: T) {
-        for (k, sigma) in [(1, f), (2, -f)] {
-            self.konst[k] = core::array::from_fn(|i| self.konst[0][i] + sigma * self.unit[i]);
-        }
     }
 }
 
@@ -236,8 +258,8 @@ mod tests {
                 // SAFETY: AVX is available (checked above).
                 let fast = unsafe { steps.product_avx(mode, &x) };
                 assert_eq!(
-                    fast.map(f64::to_bits),
-                    steps.product_portable(mode, &x).map(f64::to_bits)
+                    fast.0.map(f64::to_bits),
+                    steps.product_portable(mode, &x).0.map(f64::to_bits)
                 );
             }
         }

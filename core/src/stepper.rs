@@ -4,11 +4,11 @@ use crate::model::{Mode, Model, Vector, HC, HS, N, ONE, V1, V2, Z1, Z2};
 use crate::outputs::Outputs;
 use crate::params::{Excitation, FrictionLaw, ParamError, Params};
 use crate::poly::Poly;
+#[cfg(not(target_os = "none"))]
+use crate::run::{Runs, A1_AFTER_FIRST, GROUP_A1, GROUP_Q, GROUP_QDOT, LANES, LANE_ROWS, RUN};
 use crate::scalar::Real;
 use crate::series::Series;
 use crate::step_matrix::{MOVING, QDOT_END, QDOT_START, Q_END, Q_START};
-#[cfg(not(target_os = "none"))]
-use crate::{step_matrix::A1_AFTER_FIRST, stuck_run::StuckRun};
 use serde::{Deserialize, Serialize};
 
 /// At most this many transitions are located in one internal step; past it the rest of the
@@ -65,6 +65,81 @@ enum Quiet {
     Taken,
 }
 
+/// A run's product read by quantity: lane k after k internal steps.
+#[cfg(not(target_os = "none"))]
+struct RunLanes<'a, T> {
+    y: &'a [T; LANE_ROWS],
+    /// Base displacement (m) and velocity (m/s).
+    base: [[T; LANES]; 2],
+}
+
+#[cfg(not(target_os = "none"))]
+impl<T: Real> RunLanes<'_, T> {
+    /// Row group `g` (a moving state's index, or [`GROUP_Q`] and after) in lane `k`.
+    #[inline(always)]
+    fn at(&self, g: usize, k: usize) -> T {
+        self.y[g * LANES + k]
+    }
+
+    #[inline(always)]
+    fn state_at(&self, k: usize) -> [T; N] {
+        let mut x = [T::one(); N];
+        for (i, x) in x.iter_mut().enumerate().take(MOVING) {
+            *x = self.at(i, k);
+        }
+        x
+    }
+}
+
+/// `f(k)` in every lane, by a plain loop (`core::array::from_fn` is not always inlined here:
+/// measured, a call per lane).
+#[cfg(not(target_os = "none"))]
+#[inline(always)]
+fn in_lanes<T: Real>(f: impl Fn(usize) -> T) -> [T; LANES] {
+    let mut v = [T::zero(); LANES];
+    for (k, v) in v.iter_mut().enumerate() {
+        *v = f(k);
+    }
+    v
+}
+
+/// Bits k (1 ≤ k < [`LANES`]) where the step from lane k − 1 to lane k, `h` (s) long, fails
+/// `may_reach_zero`'s fast test (in the same operations) for the margins `g(k)` with rates
+/// `d(k)`.
+#[cfg(not(target_os = "none"))]
+#[inline(always)]
+fn fast_event_test<T: Real>(g: impl Fn(usize) -> T, d: impl Fn(usize) -> T, h: T) -> u32 {
+    let (g, d) = (in_lanes(g), in_lanes(|k| d(k).abs()));
+    let mut slow = 0;
+    for k in 1..LANES {
+        slow |= ((!(lesser(g[k - 1], g[k]) > (d[k - 1] + d[k]) * h * T::of(0.17))) as u32) << k;
+    }
+    slow
+}
+
+/// Bits k where `peaks_in_reach`'s test (in the same operations) lets the quantity `p(k)`,
+/// of rate `v(k)`, reach `peak` between lanes k − 1 and k: first where the rate turns, all
+/// lanes at once, then the bulge only there (a lane or two a run).
+#[cfg(not(target_os = "none"))]
+#[inline(always)]
+fn fast_peak_test<T: Real>(p: impl Fn(usize) -> T, v: impl Fn(usize) -> T, peak: T, h: T) -> u32 {
+    let v = in_lanes(v);
+    let mut negative = 0u32;
+    for (k, v) in v.iter().enumerate() {
+        negative |= ((*v < T::zero()) as u32) << k;
+    }
+    let mut turns = (negative ^ (negative << 1)) & ((1 << LANES) - 2);
+    let mut slow = 0;
+    while turns != 0 {
+        let k = turns.trailing_zeros() as usize;
+        turns &= turns - 1;
+        if greater(p(k - 1).abs(), p(k).abs()) + h * (v[k - 1].abs() + v[k].abs()) * T::of(BULGE) >= peak {
+            slow |= 1 << k;
+        }
+    }
+    slow
+}
+
 /// What one call to [`Simulator::advance_until_event`] did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Advance<T> {
@@ -106,9 +181,9 @@ pub struct State<T> {
 pub struct Simulator<T: Real> {
     s: State<T>,
     model: Model<T>,
-    /// Off unless [`Simulator::enable_stuck_runs`] (a sweep's stepping; not on the firmware).
+    /// Off unless [`Simulator::enable_runs`] (a sweep's stepping; not on the firmware).
     #[cfg(not(target_os = "none"))]
-    run: StuckRun<T>,
+    run: Runs<T>,
 }
 
 fn dot<T: Real>(a: &Vector<T>, b: &Vector<T>) -> T {
@@ -193,7 +268,7 @@ impl<T: Real> Simulator<T> {
         model: Model::BLANK,
         s: Self::REST,
         #[cfg(not(target_os = "none"))]
-        run: StuckRun::OFF,
+        run: Runs::OFF,
     };
 
     /// [`Simulator::new`] in place, without simulator-sized temporaries (the firmware builds
@@ -203,7 +278,7 @@ impl<T: Real> Simulator<T> {
         self.model.configure(params, h)?;
         #[cfg(not(target_os = "none"))]
         {
-            self.run.multiple = 1;
+            self.run.on = false;
         }
         self.reset();
         Ok(())
@@ -317,6 +392,8 @@ impl<T: Real> Simulator<T> {
         let had_modes = self.model.has_modes();
         // Validates before it changes anything: on error the model is as it was.
         self.model.set_friction(f)?;
+        #[cfg(not(target_os = "none"))]
+        self.run.set_friction(self.model.f_kin);
         match (had_modes, self.model.has_modes()) {
             (true, false) => self.s.mode = Mode::Free,
             (false, true) => {
@@ -376,59 +453,215 @@ impl<T: Real> Simulator<T> {
         self.step_by(self.model.h);
     }
 
-    /// Lets [`Simulator::step_internals`] take runs of stuck steps, for these parameters (off
-    /// again after [`Simulator::configure`]; a change of F keeps them: the stuck flow has none).
+    /// Lets [`Simulator::step_internals`] take runs of quiet steps, for these parameters (off
+    /// again after [`Simulator::configure`]; a change of F keeps them).
     #[cfg(not(target_os = "none"))]
-    pub fn enable_stuck_runs(&mut self) {
-        self.run = StuckRun::new(&self.model);
+    pub fn enable_runs(&mut self) {
+        self.run = Runs::new(&self.model);
     }
 
     /// Up to `max` (≥ 1) internal steps like [`Simulator::step_internal`], calling `each` with
-    /// a1 (m/s²) after each of them; returns how many. Several only while provably stuck
-    /// throughout, and only with [`Simulator::enable_stuck_runs`]: then one product takes the
-    /// whole run and gives a1 after each of its steps (state and a1 agree with single steps
-    /// to rounding).
+    /// a1 (m/s²) after each of them; returns how many. With [`Simulator::enable_runs`], one
+    /// product takes a run of quiet steps and gives a1 after each (state and a1 agree with
+    /// single steps to rounding); the rest are single steps.
     #[cfg(not(target_os = "none"))]
     pub fn step_internals(&mut self, max: usize, mut each: impl FnMut(T)) -> usize {
-        let m = self.run.multiple;
-        if m > 1 && max >= m && self.s.mode == Mode::Stick && self.stuck_run(&mut each) {
-            return m;
+        if self.run.on && max > 1 && self.input_held() && self.quiet_applies(self.model.h) {
+            let taken = match self.s.mode {
+                Mode::Stick if self.run.stuck_steps > 1 => self.stuck_run(max, &mut each),
+                _ => self.quiet_run(max, &mut each),
+            };
+            if taken > 0 {
+                return taken;
+            }
         }
         self.step_internal();
         each(self.a1());
         1
     }
 
-    /// A run of [`StuckRun::multiple`] internal steps while stuck, if its screens (the quiet
-    /// step's, over the whole run) prove that the mass stays stuck and no peak is passed.
+    /// A stuck run of [`Runs::stuck_steps`] internal steps, if its screens (the quiet step's,
+    /// over the whole run) prove that the mass stays stuck and no peak is passed. Returns the
+    /// steps taken: all or none.
     #[cfg(not(target_os = "none"))]
-    fn stuck_run(&mut self, each: &mut impl FnMut(T)) -> bool {
-        let h = self.model.h;
-        let span = h * T::of(self.run.multiple as f64);
-        if !(self.input_held() && self.quiet_applies(span)) {
-            return false;
+    fn stuck_run(&mut self, max: usize, each: &mut impl FnMut(T)) -> usize {
+        let (h, m) = (self.model.h, self.run.stuck_steps);
+        let span = h * T::of(m as f64);
+        if max < m || !self.quiet_applies(span) {
+            return 0;
         }
         let x0 = &self.s.x;
-        let y = self.run.steps.product(Mode::Stick, x0);
+        let y = self.run.stuck.product(Mode::Stick, x0);
         let x1: [T; N] = core::array::from_fn(|i| if i < MOVING { x0[i] + y[i] } else { x0[i] });
-        if self.may_break_loose(&y, span) {
-            return false;
+        let ends = ((x0, [y[Q_START], y[QDOT_START]]), (&x1, [y[Q_END], y[QDOT_END]]));
+        if self.may_transition(ends.0, ends.1, span) {
+            return 0;
         }
         let base = self.base_motion(x0, &x1, span);
         if self.peaks_in_reach(x0, &x1, span, base) != [false; 3] {
-            return false;
+            return 0;
         }
-        for &a1 in y.iter().skip(A1_AFTER_FIRST).take(self.run.multiple - 1) {
+        for &a1 in y.iter().skip(A1_AFTER_FIRST).take(m - 1) {
             each(a1);
         }
         self.accept_with_base(T::zero(), &x1, span, base[1]);
         self.s.window_events = 0;
         // Step by step, so that the time is the single steps' bit for bit.
-        for _ in 0..self.run.multiple {
+        for _ in 0..m {
             self.add_time(h);
         }
         each(self.a1());
-        true
+        m
+    }
+
+    /// Takes up to `max` steps of a run in lanes while they are quiet, by the quiet
+    /// step's screens: their fast tests for all of them together from the run's rows, the
+    /// whole screen for a step that fails them; and the step after them if it may cross a
+    /// transition. Returns the steps taken.
+    #[cfg(not(target_os = "none"))]
+    #[inline(never)]
+    fn quiet_run(&mut self, max: usize, each: &mut impl FnMut(T)) -> usize {
+        let h = self.model.h;
+        // As many steps as end before the pulse does.
+        let mut n = RUN.min(max);
+        while n > 1 && !self.quiet_applies(h * T::of(n as f64)) {
+            n -= 1;
+        }
+        if n == 1 {
+            return 0;
+        }
+        let y = self.run.lanes.product(self.s.mode, &self.s.x);
+        let lanes = RunLanes {
+            y: &y,
+            base: self.run_base(&y, h),
+        };
+        // Steps (bit k: the step to lane k) that fail a fast test, or lie beyond n.
+        let mut slow = self.run_screen(&lanes, h) | !((2u32 << n) - 1);
+        if slow == !((2u32 << RUN) - 1) {
+            // The common case, in straight-line code (no loop exit to mispredict).
+            self.accept_lanes(&lanes, 0, RUN, each);
+            return RUN;
+        }
+        let mut taken = 0;
+        loop {
+            let next = (slow >> (taken + 1) << (taken + 1)).trailing_zeros() as usize;
+            if next > taken + 1 {
+                self.accept_lanes(&lanes, taken, next - 1, each);
+                taken = next - 1;
+            }
+            if next > n {
+                return taken;
+            }
+            // The step to lane `next` on its own, screened as a quiet step.
+            let x1 = lanes.state_at(next);
+            let q = |k: usize| [lanes.at(GROUP_Q, k), lanes.at(GROUP_QDOT, k)];
+            let x = &self.s.x;
+            if self.model.has_modes() && self.may_transition((x, q(taken)), (&x1, q(next)), h) {
+                // Refused as a quiet step: straight to the segments that locate the transition.
+                self.advance_by_segments(h, false, true);
+                each(self.a1());
+                return next;
+            }
+            let base = self.base_motion(x, &x1, h);
+            let reach = self.peaks_in_reach(x, &x1, h, base);
+            if reach != [false; 3] {
+                self.s.peak = self.peaks_over_step(x, reach);
+            }
+            self.accept_with_base(x1[self.model.fz] - x[self.model.fz], &x1, h, base[1]);
+            self.s.window_events = 0;
+            self.add_time(h);
+            each(lanes.at(GROUP_A1, next));
+            taken = next;
+            slow &= !(1 << next);
+        }
+    }
+
+    /// The base displacement (m) and velocity (m/s) in the lanes of a run's product
+    /// `y`: the pulse's from its c and s, or the held external input's.
+    #[cfg(not(target_os = "none"))]
+    #[inline(always)]
+    fn run_base(&self, y: &[T; LANE_ROWS], h: T) -> [[T; LANES]; 2] {
+        let m = &self.model;
+        match m.params.excitation {
+            Excitation::VersedSine if self.s.pulse_active => {
+                let (hu, w) = (m.half_u, m.omega);
+                [
+                    in_lanes(|k| hu * (T::one() - y[HC * LANES + k])),
+                    in_lanes(|k| hu * w * y[HS * LANES + k]),
+                ]
+            }
+            Excitation::VersedSine => [[T::zero(); LANES]; 2],
+            Excitation::External => {
+                let (c, s, half) = (self.s.x[HC], self.s.x[HS], T::of(0.5));
+                let (ub, vb) = (self.s.ub, self.s.vb);
+                let t = |k: usize| h * T::of(k as f64);
+                [
+                    in_lanes(|k| ub + t(k) * (vb + t(k) * (c * half + s * t(k) / T::of(6.0)))),
+                    in_lanes(|k| vb + t(k) * (c + s * t(k) * half)),
+                ]
+            }
+        }
+    }
+
+    /// The quiet step's fast tests for every step of a run in lanes: bit k set if the step to
+    /// lane k might cross a transition or pass a peak (the running peaks at the run's start,
+    /// at most those of later steps: a sound test) and so needs the whole screen.
+    #[cfg(not(target_os = "none"))]
+    #[inline(always)]
+    fn run_screen(&self, lanes: &RunLanes<T>, h: T) -> u32 {
+        let m = &self.model;
+        let (q, d) = (|k| lanes.at(GROUP_Q, k), |k| lanes.at(GROUP_QDOT, k));
+        let mut slow = match self.s.mode {
+            _ if !m.has_modes() => 0,
+            Mode::SlipPos | Mode::SlipNeg => {
+                let sg = self.s.mode.sigma::<T>();
+                fast_event_test(|k| sg * lanes.at(m.fv, k), d, h)
+            }
+            Mode::Stick => {
+                let fs = m.f_static;
+                fast_event_test(|k| fs - q(k), d, h) | fast_event_test(|k| fs + q(k), d, h)
+            }
+            Mode::Free => 0,
+        };
+        let [u, vb] = &lanes.base;
+        let (z1, z2) = (|k| lanes.at(Z1, k), |k| lanes.at(Z2, k));
+        let (v1, v2) = (|k| lanes.at(V1, k), |k| lanes.at(V2, k));
+        let p = &self.s.peak;
+        slow |= fast_peak_test(|k| z1(k) + u[k], |k| v1(k) + vb[k], p[0], h);
+        if m.params.dofs() == 2 {
+            slow |= fast_peak_test(|k| z2(k) + u[k], |k| v2(k) + vb[k], p[1], h);
+            slow |= fast_peak_test(|k| z1(k) - z2(k), |k| v1(k) - v2(k), p[2], h);
+        }
+        slow
+    }
+
+    /// Takes a run's steps to lanes `from + 1 ..= to`, all of which passed the fast tests.
+    #[cfg(not(target_os = "none"))]
+    #[inline(always)]
+    fn accept_lanes(&mut self, lanes: &RunLanes<T>, from: usize, to: usize, each: &mut impl FnMut(T)) {
+        let [u, vb] = &lanes.base;
+        for k in from + 1..to {
+            let (z1, z2) = (lanes.at(Z1, k), lanes.at(Z2, k));
+            let p = &mut self.s.peak;
+            p[0] = greater(p[0], (z1 + u[k]).abs());
+            if self.model.params.dofs() == 2 {
+                p[1] = greater(p[1], (z2 + u[k]).abs());
+                p[2] = greater(p[2], (z1 - z2).abs());
+            }
+        }
+        let (x1, fz, h) = (lanes.state_at(to), self.model.fz, self.model.h);
+        self.accept_with_base(
+            x1[fz] - self.s.x[fz],
+            &x1,
+            h * T::of((to - from) as f64),
+            (u[to], vb[to]),
+        );
+        self.s.window_events = 0;
+        for k in from + 1..=to {
+            // Step by step, so that the time is the single steps' bit for bit.
+            self.add_time(h);
+            each(lanes.at(GROUP_A1, k));
+        }
     }
 
     /// [`Simulator::advance`] by `dt` (s), a multiple of the internal step, with nothing to
@@ -551,6 +784,11 @@ impl<T: Real> Simulator<T> {
             if pulse_end {
                 tau = to_end.max(T::zero());
             }
+            // Within rounding of h (a call's last step after sums of h; the pulse end after
+            // k·h) the segment is the internal step itself, which the quiet step may take.
+            if (tau - h).abs() <= h * tiny {
+                tau = h;
+            }
             if self.s.window_left <= T::zero() {
                 self.s.window_left = h;
                 self.s.window_events = 0;
@@ -632,16 +870,8 @@ impl<T: Real> Simulator<T> {
         let (x0, h, mode) = (&self.s.x, m.h, self.s.mode);
         let y = m.steps.product(mode, x0);
         let x1: [T; N] = core::array::from_fn(|i| if i < MOVING { x0[i] + y[i] } else { x0[i] });
-        let may_transition = watch
-            && match mode {
-                Mode::SlipPos | Mode::SlipNeg => {
-                    let sg = mode.sigma::<T>();
-                    may_reach_zero(sg * x0[m.fv], sg * y[QDOT_START], sg * x1[m.fv], sg * y[QDOT_END], h)
-                }
-                Mode::Stick => self.may_break_loose(&y, h),
-                Mode::Free => false,
-            };
-        if may_transition {
+        let ends = ((x0, [y[Q_START], y[QDOT_START]]), (&x1, [y[Q_END], y[QDOT_END]]));
+        if watch && self.may_transition(ends.0, ends.1, h) {
             return false;
         }
         let base = self.base_motion(x0, &x1, h);
@@ -653,13 +883,22 @@ impl<T: Real> Simulator<T> {
         true
     }
 
-    /// Could a stuck mass break loose within `tau` (s)? The margins Fs ∓ f_req from a
-    /// product's event rows `y` (a step's or a stuck run's; the same row layout).
+    /// Could the mode's event quantity reach zero within `tau` (s) from state `x0` to `x1`,
+    /// given its values and rates [q, q'] at both ends (a product's event rows)? Sliding: the
+    /// slip velocity σ·v_j (the states' own, as the step takes them); stuck: Fs ∓ f_req.
     #[inline(always)]
-    fn may_break_loose<const R: usize>(&self, y: &[T; R], tau: T) -> bool {
-        let (f0, d0, f1, d1) = (y[Q_START], y[QDOT_START], y[Q_END], y[QDOT_END]);
-        let fs = self.model.f_static;
-        may_reach_zero(fs - f0, -d0, fs - f1, -d1, tau) || may_reach_zero(fs + f0, d0, fs + f1, d1, tau)
+    fn may_transition(&self, (x0, [q0, d0]): (&[T; N], [T; 2]), (x1, [q1, d1]): (&[T; N], [T; 2]), tau: T) -> bool {
+        match self.s.mode {
+            Mode::SlipPos | Mode::SlipNeg => {
+                let (sg, fv) = (self.s.mode.sigma::<T>(), self.model.fv);
+                may_reach_zero(sg * x0[fv], sg * d0, sg * x1[fv], sg * d1, tau)
+            }
+            Mode::Stick => {
+                let fs = self.model.f_static;
+                may_reach_zero(fs - q0, -d0, fs - q1, -d1, tau) || may_reach_zero(fs + q0, d0, fs + q1, d1, tau)
+            }
+            Mode::Free => false,
+        }
     }
 
     /// Base displacement (m) and velocity (m/s) at the start of a segment and at its end after `tau`.
@@ -713,7 +952,10 @@ impl<T: Real> Simulator<T> {
 
     /// [`Self::accept`] with the friction DOF's displacement increment `dz` (m) and the base
     /// displacement and velocity at the end already known.
-    #[inline]
+    // Inlined into every run on the host; on the firmware, its frame would grow the
+    // Taylor segment's.
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    #[cfg_attr(target_os = "none", inline)]
     fn accept_with_base(&mut self, dz: T, x1: &[T; N], tau: T, (u, vb): (T, T)) {
         let m = &self.model;
         let sg = self.s.mode.sigma::<T>();

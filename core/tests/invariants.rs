@@ -194,23 +194,27 @@ fn a1_alone_equals_the_a1_output_bit_for_bit() {
 }
 
 #[test]
-fn stuck_runs_agree_with_single_steps() {
-    // Runs of stuck steps (one product for up to three internal steps) against one step at a
-    // time: a1 after every internal step and every output at 3 T_p, within 1e-9. The cases
-    // all stick for stretches (the Table 1 design at high F, the single-DOF mass held, an
-    // external input held), so every one takes runs.
+fn runs_agree_with_single_steps() {
+    // Runs of quiet steps (one product for up to seven internal steps) against one step at a
+    // time: a1 after every internal step and every output at 3 T_p, within 1e-9. Halfway
+    // through, F changes on both (a sweep's reuse, semi-active friction). The cases slide,
+    // stick, move freely (F = 0), hold the single-DOF mass, and hold an external input.
     let mut all = cases();
     all.push(params(&[("k2", 250.0), ("F", 8.0)]));
+    all.push(params(&[("k2", 250.0), ("F", 1.0)]));
     all.push(params(&[("k2", 2.5), ("F", 6.0)]));
+    all.push(params(&[("k2", 0.4), ("F", 0.0)]));
     all.push(params(&[("configuration", 1.0), ("F", 6.0)]));
+    all.push(params(&[("configuration", 1.0), ("F", 0.5)]));
     all.push(params(&[("excitation", 0.0), ("F", 0.5)]));
+    let mut modes_in_runs = std::collections::BTreeSet::new();
     for p in all {
         let tp = p.effective_pulse_duration().max(1.0);
         let (mut one, mut runs) = (
             Simulator::<f64>::new(&p, tp).unwrap(),
             Simulator::<f64>::new(&p, tp).unwrap(),
         );
-        runs.enable_stuck_runs();
+        runs.enable_runs();
         if p.excitation == isolator_core::Excitation::External {
             // A held base acceleration that sticks the mass until it is released.
             for sim in [&mut one, &mut runs] {
@@ -218,15 +222,30 @@ fn stuck_runs_agree_with_single_steps() {
             }
         }
         let steps = (3.0 * tp / one.internal_step()).round() as usize;
+        let change = steps / 2;
+        let new_f = 1.5 * p.F + 0.5;
         let mut expected = Vec::with_capacity(steps);
-        for _ in 0..steps {
+        for k in 0..steps {
+            if k == change {
+                one.set_friction(new_f).unwrap();
+            }
             one.step_internal();
             expected.push(one.a1());
         }
         let (mut got, mut runs_taken) = (Vec::with_capacity(steps), 0);
         while got.len() < steps {
-            let n = runs.step_internals(steps - got.len(), |a| got.push(a));
-            runs_taken += (n > 1) as usize;
+            if got.len() == change {
+                runs.set_friction(new_f).unwrap();
+            }
+            let before = got.len();
+            let limit = if before < change { change } else { steps };
+            let mode = runs.mode();
+            let n = runs.step_internals(limit - before, |a| got.push(a));
+            assert_eq!(got.len(), before + n, "{p:?}: one a1 per step");
+            if n > 1 {
+                runs_taken += 1;
+                modes_in_runs.insert(format!("{mode:?}"));
+            }
         }
         for (k, (a, b)) in expected.iter().zip(&got).enumerate() {
             assert!((a - b).abs() <= 1e-9 * (1.0 + a.abs()), "{p:?} step {k}: a1 {a} vs {b}");
@@ -241,6 +260,10 @@ fn stuck_runs_agree_with_single_steps() {
             );
         }
         assert_eq!(one.time().to_bits(), runs.time().to_bits(), "{p:?}");
+        let (sa, sb) = (one.stuck_time(), runs.stuck_time());
+        assert!((sa - sb).abs() <= 1e-12 * tp, "{p:?}: stuck {sa} vs {sb} s");
         assert!(runs_taken > 0, "{p:?}: no run taken");
     }
+    let all_modes = ["Free", "SlipNeg", "SlipPos", "Stick"];
+    assert_eq!(modes_in_runs.into_iter().collect::<Vec<_>>(), all_modes);
 }
