@@ -173,7 +173,7 @@ impl Runner {
 
 /// Runs a simulator at rest at t = 0 to `duration` (s) by its internal step (the input, if
 /// external, is held at 0). After every internal step it reads a1 alone (`Simulator::a1`, bit
-/// for bit `outputs().a1`; inside a run of stuck steps, from the run's product), not all the
+/// for bit `outputs().a1`; inside a run of quiet steps, from the run's product), not all the
 /// outputs.
 fn simulate(sim: &mut Simulator<f64>, duration: f64) -> Result<RunMetrics> {
     let h = sim.internal_step();

@@ -1,7 +1,7 @@
 //! The sweep's shortcuts change no result beyond rounding. A simulator reused across points that
 //! differ in F alone (`set_friction` + `reset` instead of `Simulator::new`) and a1 computed
 //! without the other outputs change nothing: the parallel sweep, one runner and `metrics::run`
-//! agree bit for bit. Runs of stuck steps (one product for up to three internal steps, with a1
+//! agree bit for bit. Runs of quiet steps (one product for up to seven internal steps, with a1
 //! after each from the same product) round differently: against a fresh simulator per point
 //! taking one internal step at a time and reading `outputs().a1` after each (the sweep as it
 //! was first written), every metric column agrees within 1e-10 of its magnitude, the event
