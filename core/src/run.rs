@@ -56,8 +56,9 @@ impl<T: Real> Runs<T> {
         stuck: StepMatrices::ZERO,
     };
 
-    /// The runs of `model` at its current F (see [`Runs::set_friction`] for a new one).
-    pub fn new(model: &Model<T>) -> Self {
+    /// Sets the runs of `model` at its current F (see [`Runs::set_friction`] for a new one),
+    /// in place (the rows are some 11 KB).
+    pub fn configure(&mut self, model: &Model<T>) {
         let row = |v: &nalgebra::SVector<T, N>| -> [f64; N] { core::array::from_fn(|j| v[j].as_f64()) };
         let a1 = |mode: Mode| -> [f64; N] { model.a1_rows[mode as usize].map(|v| v.as_f64()) };
         let mut velocity = [0.0; N];
@@ -73,7 +74,7 @@ impl<T: Real> Runs<T> {
             (row(&model.r_stick_dot), 0.0),
             (a1(Mode::Stick), 0.0),
         ];
-        let mut runs = Self::OFF;
+        let runs = self;
         runs.on = true;
         for (stick, ls) in [(false, &slip), (true, &stick)] {
             let powers = powers::<LANES>(&model.steps.increment(stick));
@@ -85,7 +86,6 @@ impl<T: Real> Runs<T> {
         let stuck_column = |j| stuck_column(&stuck_powers[..=runs.stuck_steps], &stick, j);
         runs.stuck.set_columns(true, &[0.0; STUCK_ROWS], stuck_column);
         runs.set_friction(model.f_kin);
-        runs
     }
 
     /// Sets the sliding modes' constant columns for the kinetic friction `f` (N).

@@ -457,7 +457,7 @@ impl<T: Real> Simulator<T> {
     /// again after [`Simulator::configure`]; a change of F keeps them).
     #[cfg(not(target_os = "none"))]
     pub fn enable_runs(&mut self) {
-        self.run = Runs::new(&self.model);
+        self.run.configure(&self.model);
     }
 
     /// Up to `max` (≥ 1) internal steps like [`Simulator::step_internal`], calling `each` with
