@@ -79,12 +79,15 @@ impl<T: Real> Runs<T> {
         for (stick, ls) in [(false, &slip), (true, &stick)] {
             let powers = powers::<LANES>(&model.steps.increment(stick));
             let column = |j, friction| lane_column(&powers, ls, j, friction, stick);
-            runs.lanes.set_columns(stick, &column(ONE, true), |j| column(j, false));
+            runs.lanes.set_columns(stick, |j| column(j, false));
+            if !stick {
+                runs.lanes.set_unit(&column(ONE, true));
+            }
         }
         runs.stuck_steps = stuck_steps(model);
         let stuck_powers = powers::<{ MAX_STUCK_RUN + 1 }>(&model.steps.increment(true));
         let stuck_column = |j| stuck_column(&stuck_powers[..=runs.stuck_steps], &stick, j);
-        runs.stuck.set_columns(true, &[0.0; STUCK_ROWS], stuck_column);
+        runs.stuck.set_columns(true, stuck_column);
         runs.set_friction(model.f_kin);
     }
 

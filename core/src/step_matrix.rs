@@ -96,16 +96,18 @@ impl<T: Real, const R: usize> StepMatrices<T, R> {
 
     /// Sets a family's columns (`stick`: the stuck mode's, else the free and sliding modes')
     /// from `col(j)`, the product's column for state j; j = ONE: the constant column of Free
-    /// or Stick. Sliding adds σF·`unit` to Free's.
-    pub fn set_columns(&mut self, stick: bool, unit: &[f64; R], col: impl Fn(usize) -> [f64; R]) {
+    /// or Stick. Sliding adds σF·[`Self::set_unit`]'s column to Free's.
+    pub fn set_columns(&mut self, stick: bool, col: impl Fn(usize) -> [f64; R]) {
         let family = stick as usize;
         for (j, c) in self.cols[family].iter_mut().enumerate() {
             *c = col(j).map(T::of);
         }
         self.konst[if stick { 3 } else { 0 }] = col(ONE).map(T::of);
-        if !stick {
-            self.unit = unit.map(T::of);
-        }
+    }
+
+    /// Sets the constant column per newton of friction resisting positive slip.
+    pub fn set_unit(&mut self, unit: &[f64; R]) {
+        self.unit = unit.map(T::of);
     }
 
     /// Sets the sliding modes' constant columns for the kinetic friction `f` (N).

@@ -104,22 +104,21 @@ fn in_lanes<T: Real>(f: impl Fn(usize) -> T) -> [T; LANES] {
 }
 
 /// Bits k (1 ≤ k < [`LANES`]) where the step from lane k − 1 to lane k, `h` (s) long, fails
-/// `may_reach_zero`'s fast test (in the same operations) for the margins `g(k)` with rates
-/// `d(k)`.
+/// [`clear_of_zero`] for the margins `g(k)` with rates `d(k)`.
 #[cfg(not(target_os = "none"))]
 #[inline(always)]
 fn fast_event_test<T: Real>(g: impl Fn(usize) -> T, d: impl Fn(usize) -> T, h: T) -> u32 {
-    let (g, d) = (in_lanes(g), in_lanes(|k| d(k).abs()));
+    let (g, d) = (in_lanes(g), in_lanes(d));
     let mut slow = 0;
     for k in 1..LANES {
-        slow |= ((!(lesser(g[k - 1], g[k]) > (d[k - 1] + d[k]) * h * T::of(0.17))) as u32) << k;
+        slow |= (!clear_of_zero(g[k - 1], d[k - 1], g[k], d[k], h) as u32) << k;
     }
     slow
 }
 
-/// Bits k where `peaks_in_reach`'s test (in the same operations) lets the quantity `p(k)`,
-/// of rate `v(k)`, reach `peak` between lanes k − 1 and k: first where the rate turns, all
-/// lanes at once, then the bulge only there (a lane or two a run).
+/// Bits k where `peaks_in_reach`'s test lets the quantity `p(k)`, of rate `v(k)`, reach
+/// `peak` between lanes k − 1 and k: first where the rate turns, all lanes at once, then
+/// [`bulge_reaches`] only there (a lane or two a run).
 #[cfg(not(target_os = "none"))]
 #[inline(always)]
 fn fast_peak_test<T: Real>(p: impl Fn(usize) -> T, v: impl Fn(usize) -> T, peak: T, h: T) -> u32 {
@@ -133,7 +132,7 @@ fn fast_peak_test<T: Real>(p: impl Fn(usize) -> T, v: impl Fn(usize) -> T, peak:
     while turns != 0 {
         let k = turns.trailing_zeros() as usize;
         turns &= turns - 1;
-        if greater(p(k - 1).abs(), p(k).abs()) + h * (v[k - 1].abs() + v[k].abs()) * T::of(BULGE) >= peak {
+        if bulge_reaches(p(k - 1), v[k - 1], p(k), v[k], h, peak) {
             slow |= 1 << k;
         }
     }
@@ -215,13 +214,26 @@ fn greater<T: Real>(a: T, b: T) -> T {
 /// most half a radian of the fastest mode, so the quartic remainder is far smaller).
 #[inline(always)]
 fn may_reach_zero<T: Real>(g0: T, d0: T, g1: T, d1: T, tau: T) -> bool {
-    // The Hermite basis functions of the slopes are at most 4/27 in magnitude, so the cubic
-    // stays above min(g0, g1) − 0.15·(|m0| + |m1|), and its margin is 0.02·(|m0| + |m1|): the
-    // common case needs no sampling. (An end at or below zero fails this test too.)
-    if lesser(g0, g1) > (d0.abs() + d1.abs()) * tau * T::of(0.17) {
+    if clear_of_zero(g0, d0, g1, d1, tau) {
         return false;
     }
     g1 <= T::zero() || g0 < T::zero() || cubic_reaches_margin(g0, d0 * tau, g1, d1 * tau)
+}
+
+/// [`may_reach_zero`]'s fast test, the common case: no sampling needed. The Hermite basis
+/// functions of the slopes are at most 4/27 in magnitude, so the cubic stays above
+/// min(g0, g1) − 0.15·(|m0| + |m1|), and its margin is 0.02·(|m0| + |m1|). (An end at or below
+/// zero fails this test.)
+#[inline(always)]
+fn clear_of_zero<T: Real>(g0: T, d0: T, g1: T, d1: T, tau: T) -> bool {
+    lesser(g0, g1) > (d0.abs() + d1.abs()) * tau * T::of(0.17)
+}
+
+/// [`Simulator::peaks_in_reach`]'s test for a quantity whose rate turns within `tau` (s): do
+/// its larger end |q| and the bulge 0.25·τ·(|d0| + |d1|) reach `peak`?
+#[inline(always)]
+fn bulge_reaches<T: Real>(q0: T, d0: T, q1: T, d1: T, tau: T, peak: T) -> bool {
+    greater(q0.abs(), q1.abs()) + tau * (d0.abs() + d1.abs()) * T::of(BULGE) >= peak
 }
 
 /// The bulge of [`Simulator::peaks_in_reach`]'s screen per τ·(|v0| + |v1|).
@@ -562,12 +574,7 @@ impl<T: Real> Simulator<T> {
                 each(self.a1());
                 return next;
             }
-            let base = self.base_motion(x, &x1, h);
-            let reach = self.peaks_in_reach(x, &x1, h, base);
-            if reach != [false; 3] {
-                self.s.peak = self.peaks_over_step(x, reach);
-            }
-            self.accept_with_base(x1[self.model.fz] - x[self.model.fz], &x1, h, base[1]);
+            self.accept_quiet(x1[self.model.fz] - x[self.model.fz], &x1);
             self.s.window_events = 0;
             self.add_time(h);
             each(lanes.at(GROUP_A1, next));
@@ -581,26 +588,8 @@ impl<T: Real> Simulator<T> {
     #[cfg(not(target_os = "none"))]
     #[inline(always)]
     fn run_base(&self, y: &[T; LANE_ROWS], h: T) -> [[T; LANES]; 2] {
-        let m = &self.model;
-        match m.params.excitation {
-            Excitation::VersedSine if self.s.pulse_active => {
-                let (hu, w) = (m.half_u, m.omega);
-                [
-                    in_lanes(|k| hu * (T::one() - y[HC * LANES + k])),
-                    in_lanes(|k| hu * w * y[HS * LANES + k]),
-                ]
-            }
-            Excitation::VersedSine => [[T::zero(); LANES]; 2],
-            Excitation::External => {
-                let (c, s, half) = (self.s.x[HC], self.s.x[HS], T::of(0.5));
-                let (ub, vb) = (self.s.ub, self.s.vb);
-                let t = |k: usize| h * T::of(k as f64);
-                [
-                    in_lanes(|k| ub + t(k) * (vb + t(k) * (c * half + s * t(k) / T::of(6.0)))),
-                    in_lanes(|k| vb + t(k) * (c + s * t(k) * half)),
-                ]
-            }
-        }
+        let base = |k: usize| self.base_at(&self.s.x, (y[HC * LANES + k], y[HS * LANES + k]), h * T::of(k as f64));
+        [in_lanes(|k| base(k).0), in_lanes(|k| base(k).1)]
     }
 
     /// The quiet step's fast tests for every step of a run in lanes: bit k set if the step to
@@ -874,13 +863,21 @@ impl<T: Real> Simulator<T> {
         if watch && self.may_transition(ends.0, ends.1, h) {
             return false;
         }
-        let base = self.base_motion(x0, &x1, h);
-        let reach = self.peaks_in_reach(x0, &x1, h, base);
+        self.accept_quiet(y[m.fz], &x1);
+        true
+    }
+
+    /// Takes a quiet internal step to `x1`, the friction DOF moved by `dz` (m): its peaks
+    /// (searched only where they may be passed) and the rest of [`Self::accept_with_base`].
+    #[inline(always)]
+    fn accept_quiet(&mut self, dz: T, x1: &[T; N]) {
+        let (x0, h) = (&self.s.x, self.model.h);
+        let base = self.base_motion(x0, x1, h);
+        let reach = self.peaks_in_reach(x0, x1, h, base);
         if reach != [false; 3] {
             self.s.peak = self.peaks_over_step(x0, reach);
         }
-        self.accept_with_base(y[m.fz], &x1, h, base[1]);
-        true
+        self.accept_with_base(dz, x1, h, base[1]);
     }
 
     /// Could the mode's event quantity reach zero within `tau` (s) from state `x0` to `x1`,
@@ -904,20 +901,33 @@ impl<T: Real> Simulator<T> {
     /// Base displacement (m) and velocity (m/s) at the start of a segment and at its end after `tau`.
     #[inline(always)]
     fn base_motion(&self, x0: &[T; N], x1: &[T; N], tau: T) -> [(T, T); 2] {
+        if self.model.params.excitation == Excitation::External {
+            return [(self.s.ub, self.s.vb), self.base_at(x0, (x1[HC], x1[HS]), tau)];
+        }
+        [
+            self.base_at(x0, (x0[HC], x0[HS]), T::zero()),
+            self.base_at(x0, (x1[HC], x1[HS]), tau),
+        ]
+    }
+
+    /// Base displacement (m) and velocity (m/s) `t` (s) into a segment that starts at `x0`,
+    /// where the pulse's harmonic states are (c, s): the pulse's from them; an external
+    /// input's from its value and ramp at the start (x0's c and s) and the base at the start.
+    #[inline(always)]
+    fn base_at(&self, x0: &[T; N], (c, s): (T, T), t: T) -> (T, T) {
         match self.model.params.excitation {
             Excitation::VersedSine if self.s.pulse_active => {
                 let (hu, w) = (self.model.half_u, self.model.omega);
-                [
-                    (hu * (x0[ONE] - x0[HC]), hu * w * x0[HS]),
-                    (hu * (x1[ONE] - x1[HC]), hu * w * x1[HS]),
-                ]
+                (hu * (T::one() - c), hu * w * s)
             }
-            Excitation::VersedSine => [(T::zero(), T::zero()); 2],
+            Excitation::VersedSine => (T::zero(), T::zero()),
             Excitation::External => {
                 let (c, s, half) = (x0[HC], x0[HS], T::of(0.5));
                 let (ub, vb) = (self.s.ub, self.s.vb);
-                let u1 = ub + tau * (vb + tau * (c * half + s * tau / T::of(6.0)));
-                [(ub, vb), (u1, vb + tau * (c + s * tau * half))]
+                (
+                    ub + t * (vb + t * (c * half + s * t / T::of(6.0))),
+                    vb + t * (c + s * t * half),
+                )
             }
         }
     }
@@ -932,8 +942,7 @@ impl<T: Real> Simulator<T> {
     fn peaks_in_reach(&self, x0: &[T; N], x1: &[T; N], tau: T, base: [(T, T); 2]) -> [bool; 3] {
         let [(u0, vb0), (u1, vb1)] = base;
         let beyond = |q0: T, d0: T, q1: T, d1: T, peak: T| {
-            ((d0 < T::zero()) != (d1 < T::zero()))
-                && greater(q0.abs(), q1.abs()) + tau * (d0.abs() + d1.abs()) * T::of(BULGE) >= peak
+            ((d0 < T::zero()) != (d1 < T::zero())) && bulge_reaches(q0, d0, q1, d1, tau, peak)
         };
         let p = &self.s.peak;
         let two = self.model.params.dofs() == 2;
