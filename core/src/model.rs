@@ -107,11 +107,17 @@ pub struct Model<T: Real> {
     pub a2_stick: Matrix<T>,
     /// The Taylor coefficients of the peak quantities x1 and x2 (absolute) and x1 − x2 over
     /// a quiet step, per family (free and sliding, then stuck) and quantity: the k-th term
-    /// (k ≥ 1) is `peak_rows[family][quantity][k − 1]`·x, m/s^k, with the state's constant 1
-    /// replaced by σF (the sliding force's term; see [`Model::configure`]). Host only: the
-    /// firmware's flash would hold a copy of them in [`Model::BLANK`]; it takes the series.
+    /// (k ≥ 1) is Σ_j `peak_rows[family][quantity][j][k − 1]`·x_j, m/s^k, with the state's
+    /// constant 1 replaced by σF (the sliding force's term; see [`Model::configure`]). By state
+    /// first, so that all terms come from one pass over the state (a column of terms per
+    /// state). Host only: the firmware's flash would hold a copy of them in [`Model::BLANK`];
+    /// it takes the series.
     #[cfg(not(target_os = "none"))]
-    pub peak_rows: [[[[T; N]; MAX_TAYLOR_TERMS]; 3]; 2],
+    pub peak_rows: [[[[T; MAX_TAYLOR_TERMS]; N]; 3]; 2],
+    /// How many of `peak_rows` a quiet step's peak search takes, per family: the fewest whose
+    /// omitted rest over a step is below the series' floor (an eighth of an ulp of ‖x‖_D).
+    #[cfg(not(target_os = "none"))]
+    pub peak_terms: [usize; 2],
 }
 
 impl<T: Real> Model<T> {
@@ -147,7 +153,9 @@ impl<T: Real> Model<T> {
         a2_free: Matrix::from_array_storage(ArrayStorage([[T::ZERO; N]; N])),
         a2_stick: Matrix::from_array_storage(ArrayStorage([[T::ZERO; N]; N])),
         #[cfg(not(target_os = "none"))]
-        peak_rows: [[[[T::ZERO; N]; MAX_TAYLOR_TERMS]; 3]; 2],
+        peak_rows: [[[[T::ZERO; MAX_TAYLOR_TERMS]; N]; 3]; 2],
+        #[cfg(not(target_os = "none"))]
+        peak_terms: [T::TAYLOR_TERMS; 2],
     };
 
     /// Validates `params` and precomputes the flows for an internal step no longer than
@@ -323,7 +331,7 @@ impl<T: Real> Model<T> {
                 if pulse && q < 2 {
                     c[HC] = -self.half_u;
                 }
-                for (k, row) in rows.iter_mut().enumerate().take(T::TAYLOR_TERMS) {
+                for k in 0..T::TAYLOR_TERMS {
                     let inv = T::one() / T::of(k as f64 + 1.0);
                     let slip = if family == 0 {
                         self.a_slip_col.dot(&Vector::from(c)) * inv
@@ -331,7 +339,7 @@ impl<T: Real> Model<T> {
                         T::zero()
                     };
                     c = core::array::from_fn(|j| (0..N).fold(T::zero(), |sum, l| sum + c[l] * a[(l, j)]) * inv);
-                    *row = c;
+                    let mut row = c;
                     row[ONE] = slip;
                     // The external base's terms (c/2)·τ² and (s/6)·τ³: in the row, not carried on.
                     match (pulse || q == 2, k + 1) {
@@ -339,8 +347,13 @@ impl<T: Real> Model<T> {
                         (false, 3) => row[HS] += T::of(1.0 / 6.0),
                         _ => {}
                     }
+                    for (column, r) in rows.iter_mut().zip(row) {
+                        column[k] = r;
+                    }
                 }
             }
+            let slip = |i: usize| if family == 0 { self.a_slip_col[i].as_f64() } else { 0.0 };
+            self.peak_terms[family] = peak_terms(rows, a, slip, &self.taylor_weights, self.h.as_f64());
         }
     }
 
@@ -394,6 +407,48 @@ impl<T: Real> Model<T> {
     /// True when Coulomb friction acts as modes (exact law and F > 0).
     pub fn has_modes(&self) -> bool {
         self.modes
+    }
+}
+
+/// The fewest terms of a family's peak `rows` (see [`Model::peak_rows`]) that leave out less
+/// than an eighth of an ulp of ‖x‖_D over a step of `h` (s): with d_j = 1/`weights`_j, term k
+/// of a quantity is at most r_k·‖x‖_D, r_k = Σ_j |row_k,j|·d_j·h^k (the largest over the
+/// quantities); past the last row, r_(k+1) ≤ r_k·ν/(k+1) with ν = G·h and G the scaled
+/// growth max_i Σ_j |B_ij|·w_i/w_j of the rows' recurrence row_(k+1) = row_k·B/(k+1) (B: the
+/// mode's `a` with the sliding column `slip` per σF as its constant column), so that rest is
+/// below r_K·ν/(K+1−ν).
+#[cfg(not(target_os = "none"))]
+fn peak_terms<T: Real>(
+    rows: &[[[T; MAX_TAYLOR_TERMS]; N]; 3],
+    a: &Matrix<T>,
+    slip: impl Fn(usize) -> f64,
+    weights: &[T; N],
+    h: f64,
+) -> usize {
+    let terms = T::TAYLOR_TERMS;
+    let w = |j: usize| weights[j].as_f64();
+    let b = |i: usize, j: usize| if j == ONE { slip(i) } else { a[(i, j)].as_f64() };
+    let growth = (0..ONE)
+        .map(|i| (0..N).map(|j| b(i, j).abs() * w(i) / w(j)).sum::<f64>())
+        .fold(0.0, f64::max);
+    let r = |k: usize| {
+        let size = |q: &[[T; MAX_TAYLOR_TERMS]; N]| (0..N).map(|j| q[j][k - 1].as_f64().abs() / w(j)).sum::<f64>();
+        rows.iter().map(size).fold(0.0, f64::max) * libm::pow(h, k as f64)
+    };
+    let (nu, floor) = (growth * h, T::EPS.as_f64() / 8.0);
+    let beyond = terms as f64 + 1.0 - nu;
+    if !(beyond > 0.0) {
+        return terms;
+    }
+    let (mut n, mut rest) = (terms, r(terms) * nu / beyond);
+    while n > 1 && rest + r(n) <= floor {
+        rest += r(n);
+        n -= 1;
+    }
+    if rest <= floor {
+        n
+    } else {
+        terms
     }
 }
 

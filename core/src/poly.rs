@@ -21,6 +21,23 @@ const BISECTIONS: usize = 64;
 /// Newton steps before bisection takes over (quadratic convergence needs about five).
 const NEWTON_STEPS: usize = 12;
 
+/// The sample points of a root search and a polynomial's sums there (see [`Poly::samples`]).
+pub struct Samples<T: Real> {
+    t: [T; SAMPLES + 1],
+    tail: [T; SAMPLES + 1],
+}
+
+/// k as a float, k = 0..=MAX_TAYLOR_TERMS: the derivative's factors.
+const POWERS: [f64; MAX_TAYLOR_TERMS + 1] = {
+    let mut k = [0.0; MAX_TAYLOR_TERMS + 1];
+    let mut i = 0;
+    while i <= MAX_TAYLOR_TERMS {
+        k[i] = i as f64;
+        i += 1;
+    }
+    k
+};
+
 /// Where the line through (lo, v_lo) and (hi, v_hi) crosses zero, if inside (lo, hi), else
 /// the midpoint: the start of a root search.
 fn secant<T: Real>(lo: T, v_lo: T, hi: T, v_hi: T) -> T {
@@ -109,14 +126,11 @@ impl<T: Real> Poly<T> {
         self.sum(t, |k| self.coef(k).abs())
     }
 
-    /// Writes the derivative into `d`.
+    /// Writes the derivative's coefficients into `d` (not their magnitudes: its root search,
+    /// [`Self::sign_change_within`], needs none). Coefficients past n must be zero.
     pub fn derivative_into(&self, d: &mut Self) {
         d.n = self.n.saturating_sub(1);
-        // Plain indices: the chained iterator adapters were not optimised away (10× the cost).
-        for k in 1..=self.n.min(MAX_TAYLOR_TERMS) {
-            let kf = T::of(k as f64);
-            (d.c[k - 1], d.mag[k - 1]) = (self.c[k] * kf, self.mag[k] * kf);
-        }
+        d.c = self.slope();
     }
 
     /// A value `v` at `t` is "below zero" only beyond its own rounding error, so that a touch
@@ -126,24 +140,34 @@ impl<T: Real> Poly<T> {
         v < T::zero() && v < -(T::EPS * T::of(32.0) * self.scale(t))
     }
 
-    /// The values at the sample points 0, tau/8, …, tau: one Horner pass for all of them
-    /// (independent chains, so they run side by side).
+    /// The sample points 0, tau/8, …, tau and there the sums c[2] + c[3] t + … + c[n] t^(n−2)
+    /// (one Horner pass for all of them: independent chains, side by side). A polynomial's
+    /// values follow as (tail·t + c[1])·t + c[0], bit for bit its own Horner sum; so does
+    /// that of the polynomial with the same c[2..] negated (the stuck margins), from −tail.
     #[inline]
-    fn samples(&self, tau: T) -> ([T; SAMPLES + 1], [T; SAMPLES + 1]) {
+    pub fn samples(&self, tau: T) -> Samples<T> {
         let step = tau / T::of(SAMPLES as f64);
         let t: [T; SAMPLES + 1] = core::array::from_fn(|i| if i == SAMPLES { tau } else { step * T::of(i as f64) });
-        let mut v = [T::zero(); SAMPLES + 1];
-        for &c in self.c.iter().take(self.n + 1).rev() {
-            for (v, &t) in v.iter_mut().zip(&t) {
+        let mut tail = [T::zero(); SAMPLES + 1];
+        for &c in self.c.iter().take(self.n + 1).skip(2).rev() {
+            for (v, &t) in tail.iter_mut().zip(&t) {
                 *v = *v * t + c;
             }
         }
-        (t, v)
+        Samples { t, tail }
     }
 
     /// The first τ in (0, tau] where the polynomial, non-negative at 0, falls below zero.
     pub fn first_descent(&self, tau: T) -> Option<T> {
-        let (t, v) = self.samples(tau);
+        self.first_descent_in(&self.samples(tau), T::one())
+    }
+
+    /// [`Self::first_descent`] from shared `samples`, of this polynomial whose terms from c[2]
+    /// on are `sign` (±1) times those the samples were taken of.
+    pub fn first_descent_in(&self, samples: &Samples<T>, sign: T) -> Option<T> {
+        let (t, tail) = (&samples.t, &samples.tail);
+        let c1 = if self.n >= 1 { self.c[1] } else { T::zero() };
+        let v: [T; SAMPLES + 1] = core::array::from_fn(|i| (sign * tail[i] * t[i] + c1) * t[i] + self.c[0]);
         (1..=SAMPLES)
             .find(|&i| self.below(t[i], v[i]))
             .map(|i| self.boundary(t[i - 1], v[i - 1], t[i], v[i], |v| v < T::zero()))
@@ -207,17 +231,16 @@ impl<T: Real> Poly<T> {
         }
     }
 
-    /// The coefficients of the derivative (degree n − 1, zeros after): computed once per root
-    /// search, so that each Newton step is two plain Horner sums. Out of line: once per search.
+    /// The coefficients of the derivative (degree n − 1; zeros after if the coefficients
+    /// past n are zero): all of them, a fixed length that vectorises. Out of line: once per
+    /// root search.
     #[inline(never)]
     fn slope(&self) -> [T; MAX_TAYLOR_TERMS + 1] {
-        core::array::from_fn(|k| {
-            if k < self.n {
-                self.coef(k + 1) * T::of((k + 1) as f64)
-            } else {
-                T::zero()
-            }
-        })
+        let mut d = [T::zero(); MAX_TAYLOR_TERMS + 1];
+        for (k, d) in d.iter_mut().enumerate().take(MAX_TAYLOR_TERMS) {
+            *d = self.c[k + 1] * T::of(POWERS[k + 1]);
+        }
+        d
     }
 
     /// The boundary between `!crossed(p(lo))` and `crossed(p(hi))` (values `v_lo`, `v_hi`), to

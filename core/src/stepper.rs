@@ -774,8 +774,9 @@ impl<T: Real> Simulator<T> {
                 tau = to_end.max(T::zero());
             }
             // Within rounding of h (a call's last step after sums of h; the pulse end after
-            // k·h) the segment is the internal step itself, which the quiet step may take.
-            if (tau - h).abs() <= h * tiny {
+            // k·h, whose rounding grows with k: a few ulps of the time) the segment is the
+            // internal step itself, which the quiet step may take.
+            if (tau - h).abs() <= h * tiny + (t0.abs() + dt) * T::EPS * T::of(4.0) {
                 tau = h;
             }
             if self.s.window_left <= T::zero() {
@@ -1045,17 +1046,15 @@ impl<T: Real> Simulator<T> {
     fn first_transition(&self, series: &Series<T>, tau: T) -> Option<T> {
         let m = &self.model;
         let (u, n) = (&series.u, series.n);
-        let grazing = self.s.just_switched;
-        let descent = |p: &mut Poly<T>| {
-            if grazing {
-                // Grazing restart: the event value is zero (and, with Fs = F, so is its
-                // slope); rounding must neither start below zero nor dive at once.
+        // Grazing restart: the event value is zero (and, with Fs = F, so is its slope);
+        // rounding must neither start below zero nor dive at once.
+        let grazing = |p: &mut Poly<T>| {
+            if self.s.just_switched {
                 p.c[0] = p.c[0].max(T::zero());
                 if p.c[0] == T::zero() {
                     p.c[1] = p.c[1].max(T::zero());
                 }
             }
-            p.first_descent(tau)
         };
         let mut p = Poly::zero(n);
         match self.s.mode {
@@ -1065,12 +1064,13 @@ impl<T: Real> Simulator<T> {
                     p.c[k] = sg * u[fv];
                     p.mag[k] = u[fv].abs();
                 }
-                descent(&mut p)
+                grazing(&mut p);
+                p.first_descent(tau)
             }
             Mode::Stick => {
                 let r = &m.r_stick.data.0[0];
-                // The margins Fs − f_req and Fs + f_req: f_req's terms once, then the second
-                // margin from the first by negation (exact) and its own first two terms.
+                // The margins Fs − f_req and Fs + f_req: f_req's terms once, sampled once; the
+                // second margin differs in its first two terms and the sign of the rest.
                 for (k, u) in u.iter().enumerate().take(n + 1) {
                     let (c, mag) = (0..N).fold((T::zero(), T::zero()), |(c, mag), j| {
                         (c + r[j] * u[j], mag + r[j].abs() * u[j].abs())
@@ -1080,13 +1080,16 @@ impl<T: Real> Simulator<T> {
                 let (f0, f1) = (-p.c[0], -p.c[1]);
                 p.c[0] += m.f_static;
                 p.mag[0] += m.f_static.abs();
-                let below = descent(&mut p);
-                // `descent` may have clamped the first two terms (grazing): set them anew.
+                let samples = p.samples(tau);
+                grazing(&mut p);
+                let below = p.first_descent_in(&samples, T::one());
                 (p.c[0], p.c[1]) = (f0 + m.f_static, f1);
                 for c in p.c.iter_mut().take(n + 1).skip(2) {
                     *c = -*c;
                 }
-                match (below, descent(&mut p)) {
+                grazing(&mut p);
+                let above = p.first_descent_in(&samples, -T::one());
+                match (below, above) {
                     (Some(a), Some(b)) => Some(a.min(b)),
                     (a, b) => a.or(b),
                 }
@@ -1112,10 +1115,14 @@ impl<T: Real> Simulator<T> {
             (false, 3) => s0 / T::of(6.0),
             (false, _) => T::zero(),
         };
-        self.raise_peaks(n, t_stop, which, |i, k| match i {
-            0 => u[k][Z1] + base(k),
-            1 => u[k][Z2] + base(k),
-            _ => u[k][Z1] - u[k][Z2],
+        self.raise_peaks(n, t_stop, which, |i, c| {
+            for (k, c) in c.iter_mut().enumerate().take(n + 1) {
+                *c = match i {
+                    0 => u[k][Z1] + base(k),
+                    1 => u[k][Z2] + base(k),
+                    _ => u[k][Z1] - u[k][Z2],
+                };
+            }
         })
     }
 
@@ -1125,25 +1132,29 @@ impl<T: Real> Simulator<T> {
     #[inline(never)]
     fn peaks_over_step(&self, x0: &[T; N], which: [bool; 3]) -> [T; 3] {
         let m = &self.model;
-        let rows = &m.peak_rows[(self.s.mode == Mode::Stick) as usize];
+        let family = (self.s.mode == Mode::Stick) as usize;
+        let (rows, n) = (&m.peak_rows[family], m.peak_terms[family]);
         let mut x = *x0;
         x[ONE] = self.s.mode.sigma::<T>() * m.f_kin;
         let (u0, vb) = (self.base().0, self.s.vb);
         let external = m.params.excitation == Excitation::External;
-        self.raise_peaks(T::TAYLOR_TERMS, m.h, which, |i, k| {
-            match (k.checked_sub(1).and_then(|k| rows.get(i)?.get(k)), i) {
-                (Some(row), _) => {
-                    let (mut even, mut odd) = (row[N - 1] * x[N - 1], T::zero());
-                    for j in 0..N / 2 {
-                        even += row[2 * j] * x[2 * j];
-                        odd += row[2 * j + 1] * x[2 * j + 1];
-                    }
-                    even + odd + if external && k == 1 && i < 2 { vb } else { T::zero() }
+        self.raise_peaks(n, m.h, which, |i, c| {
+            c[0] = match i {
+                0 => x0[Z1] + u0,
+                1 => x0[Z2] + u0,
+                _ => x0[Z1] - x0[Z2],
+            };
+            // All the rows' terms, a column per state: a fixed length, held in registers.
+            let mut terms = [T::zero(); crate::scalar::MAX_TAYLOR_TERMS];
+            for (column, &xj) in rows[i].iter().zip(&x) {
+                for (t, &r) in terms.iter_mut().zip(column) {
+                    *t += r * xj;
                 }
-                (None, 0) => x0[Z1] + u0,
-                (None, 1) => x0[Z2] + u0,
-                (None, _) => x0[Z1] - x0[Z2],
             }
+            if external && i < 2 {
+                terms[0] += vb;
+            }
+            c[1..=n].copy_from_slice(&terms[..n]);
         })
     }
 
@@ -1158,10 +1169,10 @@ impl<T: Real> Simulator<T> {
     }
 
     /// The running peaks raised by the extrema within [0, t_stop] of the quantities `which`
-    /// selects (of |x1|, |x2|, |x1 − x2|), whose k-th Taylor terms are `term(quantity, k)`,
-    /// k = 0..=n.
+    /// selects (of |x1|, |x2|, |x1 − x2|), whose Taylor terms 0..=n `terms(quantity, c)` writes
+    /// into `c`.
     #[inline(always)]
-    fn raise_peaks(&self, n: usize, t_stop: T, which: [bool; 3], term: impl Fn(usize, usize) -> T) -> [T; 3] {
+    fn raise_peaks(&self, n: usize, t_stop: T, which: [bool; 3], terms: impl Fn(usize, &mut [T])) -> [T; 3] {
         let mut peaks = self.s.peak;
         // Two polynomial buffers serve all three quantities (the firmware's stack).
         let (mut p, mut d) = (Poly::zero(n), Poly::zero(n));
@@ -1173,9 +1184,7 @@ impl<T: Real> Simulator<T> {
             .take(quantities)
             .filter(|(_, (_, w))| *w)
         {
-            for (k, c) in p.c.iter_mut().enumerate().take(n + 1) {
-                *c = term(i, k);
-            }
+            terms(i, &mut p.c);
             raise_peak(&p, &mut d, t_stop, peak);
         }
         peaks
