@@ -46,6 +46,9 @@ pub struct Runs<T> {
     /// columns (the others unused).
     pub stuck_steps: usize,
     pub stuck: StepMatrices<T, STUCK_ROWS>,
+    /// The length k·h of k internal steps, k = 0..=[`RUN`], as its value in T and that
+    /// value's rounding (s): a run's time is one exact addition, not k of h.
+    pub spans: [(T, T); LANES],
 }
 
 impl<T: Real> Runs<T> {
@@ -54,6 +57,7 @@ impl<T: Real> Runs<T> {
         lanes: StepMatrices::ZERO,
         stuck_steps: 1,
         stuck: StepMatrices::ZERO,
+        spans: [(T::ZERO, T::ZERO); LANES],
     };
 
     /// Sets the runs of `model` at its current F (see [`Runs::set_friction`] for a new one),
@@ -88,6 +92,14 @@ impl<T: Real> Runs<T> {
         let stuck_powers = powers::<{ MAX_STUCK_RUN + 1 }>(&model.steps.increment(true));
         let stuck_column = |j| stuck_column(&stuck_powers[..=runs.stuck_steps], &stick, j);
         runs.stuck.set_columns(true, stuck_column);
+        let h = model.h.as_f64();
+        runs.spans = core::array::from_fn(|k| {
+            // k·h = hi + lo exactly (hi + lo has 2·53 bits; a T = f32 step, 24 + 3).
+            let hi = k as f64 * h;
+            let lo = libm::fma(k as f64, h, -hi);
+            let value = T::of(hi);
+            (value, T::of((hi - value.as_f64()) + lo))
+        });
         runs.set_friction(model.f_kin);
     }
 

@@ -478,7 +478,8 @@ impl<T: Real> Simulator<T> {
     /// single steps to rounding); the rest are single steps.
     #[cfg(not(target_os = "none"))]
     pub fn step_internals(&mut self, max: usize, mut each: impl FnMut(T)) -> usize {
-        if self.run.on && max > 1 && self.input_held() && self.quiet_applies(self.model.h) {
+        // Each run checks the pulse end over its own span.
+        if self.run.on && max > 1 && self.input_held() && self.quiet_mode() {
             let taken = match self.s.mode {
                 Mode::Stick if self.run.stuck_steps > 1 => self.stuck_run(max, &mut each),
                 _ => self.quiet_run(max, &mut each),
@@ -499,7 +500,7 @@ impl<T: Real> Simulator<T> {
     fn stuck_run(&mut self, max: usize, each: &mut impl FnMut(T)) -> usize {
         let (h, m) = (self.model.h, self.run.stuck_steps);
         let span = h * T::of(m as f64);
-        if max < m || !self.quiet_applies(span) {
+        if max < m || !self.before_pulse_end(span) {
             return 0;
         }
         let x0 = &self.s.x;
@@ -518,10 +519,7 @@ impl<T: Real> Simulator<T> {
         }
         self.accept_with_base(T::zero(), &x1, span, base[1]);
         self.s.window_events = 0;
-        // Step by step, so that the time is the single steps' bit for bit.
-        for _ in 0..m {
-            self.add_time(h);
-        }
+        self.add_time_exactly(self.run.spans[m]);
         each(self.a1());
         m
     }
@@ -536,7 +534,7 @@ impl<T: Real> Simulator<T> {
         let h = self.model.h;
         // As many steps as end before the pulse does.
         let mut n = RUN.min(max);
-        while n > 1 && !self.quiet_applies(h * T::of(n as f64)) {
+        while n > 1 && !self.before_pulse_end(h * T::of(n as f64)) {
             n -= 1;
         }
         if n == 1 {
@@ -646,9 +644,8 @@ impl<T: Real> Simulator<T> {
             (u[to], vb[to]),
         );
         self.s.window_events = 0;
+        self.add_time_exactly(self.run.spans[to - from]);
         for k in from + 1..=to {
-            // Step by step, so that the time is the single steps' bit for bit.
-            self.add_time(h);
             each(lanes.at(GROUP_A1, k));
         }
     }
@@ -694,11 +691,21 @@ impl<T: Real> Simulator<T> {
     /// transition, nor inside an event window, nor for a smoothed law, nor across the pulse end.
     #[inline]
     fn quiet_applies(&self, span: T) -> bool {
-        let (m, s) = (&self.model, &self.s);
-        !s.just_switched
-            && s.window_left <= T::zero()
-            && m.params.friction_law == FrictionLaw::Coulomb
-            && !(s.pulse_active && self.ends_within((m.tp - s.t) + s.t_lost, span))
+        self.quiet_mode() && self.before_pulse_end(span)
+    }
+
+    /// [`Self::quiet_applies`] but for the pulse end.
+    #[inline(always)]
+    fn quiet_mode(&self) -> bool {
+        let s = &self.s;
+        !s.just_switched && s.window_left <= T::zero() && self.model.params.friction_law == FrictionLaw::Coulomb
+    }
+
+    /// Does `span` (s) from now end before the pulse does (or is the pulse over)?
+    #[inline(always)]
+    fn before_pulse_end(&self, span: T) -> bool {
+        let s = &self.s;
+        !(s.pulse_active && self.ends_within((self.model.tp - s.t) + s.t_lost, span))
     }
 
     /// The step of [`Simulator::step`], s.
@@ -823,6 +830,17 @@ impl<T: Real> Simulator<T> {
     #[inline]
     fn ends_within(&self, to_end: T, tau: T) -> bool {
         to_end <= tau * (T::one() + T::EPS * T::of(64.0)) + self.model.tp * T::EPS * T::of(4.0)
+    }
+
+    /// Compensated t += dt + rest, `rest` the rounding of dt (a run's k·h, see [`Runs::spans`]):
+    /// as accurate as k compensated additions of h, for the cost of one.
+    #[cfg(not(target_os = "none"))]
+    #[inline(always)]
+    fn add_time_exactly(&mut self, (dt, rest): (T, T)) {
+        let y = dt - (self.s.t_lost - rest);
+        let t = self.s.t + y;
+        self.s.t_lost = (t - self.s.t) - y;
+        self.s.t = t;
     }
 
     /// Compensated t += dt.

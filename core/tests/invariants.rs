@@ -259,7 +259,9 @@ fn runs_agree_with_single_steps() {
                 ob[i]
             );
         }
-        assert_eq!(one.time().to_bits(), runs.time().to_bits(), "{p:?}");
+        // Both compensated sums of the same steps: within a few ulps of the time.
+        let (ta, tb) = (one.time(), runs.time());
+        assert!((ta - tb).abs() <= 4.0 * f64::EPSILON * ta, "{p:?}: time {ta} vs {tb} s");
         let (sa, sb) = (one.stuck_time(), runs.stuck_time());
         assert!((sa - sb).abs() <= 1e-12 * tp, "{p:?}: stuck {sa} vs {sb} s");
         assert!(runs_taken > 0, "{p:?}: no run taken");
