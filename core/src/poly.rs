@@ -27,17 +27,6 @@ pub struct Samples<T: Real> {
     tail: [T; SAMPLES + 1],
 }
 
-/// k as a float, k = 0..=MAX_TAYLOR_TERMS: the derivative's factors.
-const POWERS: [f64; MAX_TAYLOR_TERMS + 1] = {
-    let mut k = [0.0; MAX_TAYLOR_TERMS + 1];
-    let mut i = 0;
-    while i <= MAX_TAYLOR_TERMS {
-        k[i] = i as f64;
-        i += 1;
-    }
-    k
-};
-
 /// Where the line through (lo, v_lo) and (hi, v_hi) crosses zero, if inside (lo, hi), else
 /// the midpoint: the start of a root search.
 fn secant<T: Real>(lo: T, v_lo: T, hi: T, v_hi: T) -> T {
@@ -127,10 +116,10 @@ impl<T: Real> Poly<T> {
     }
 
     /// Writes the derivative's coefficients into `d` (not their magnitudes: its root search,
-    /// [`Self::sign_change_within`], needs none). Coefficients past n must be zero.
+    /// [`Self::sign_change_within`], needs none).
     pub fn derivative_into(&self, d: &mut Self) {
         d.n = self.n.saturating_sub(1);
-        d.c = self.slope();
+        self.slope_into(&mut d.c);
     }
 
     /// A value `v` at `t` is "below zero" only beyond its own rounding error, so that a touch
@@ -164,6 +153,8 @@ impl<T: Real> Poly<T> {
 
     /// [`Self::first_descent`] from shared `samples`, of this polynomial whose terms from c[2]
     /// on are `sign` (±1) times those the samples were taken of.
+    // Out of line: one copy for the three call sites, and its frame off the caller's.
+    #[inline(never)]
     pub fn first_descent_in(&self, samples: &Samples<T>, sign: T) -> Option<T> {
         let (t, tail) = (&samples.t, &samples.tail);
         let c1 = if self.n >= 1 { self.c[1] } else { T::zero() };
@@ -231,15 +222,21 @@ impl<T: Real> Poly<T> {
         }
     }
 
-    /// The coefficients of the derivative (degree n − 1; zeros after if the coefficients
-    /// past n are zero): all of them, a fixed length that vectorises. Out of line: once per
-    /// root search.
+    /// Writes the coefficients of the derivative into `d` (degree n − 1; zeros after, as the
+    /// coefficients past n are): a fixed length per type, which vectorises. Out of line: once
+    /// per root search.
     #[inline(never)]
+    fn slope_into(&self, d: &mut [T; MAX_TAYLOR_TERMS + 1]) {
+        for k in 0..T::TAYLOR_TERMS {
+            d[k] = self.c[k + 1] * T::INTEGERS[k + 1];
+        }
+    }
+
+    /// The derivative's coefficients (zeros past degree n − 1).
+    #[inline(always)]
     fn slope(&self) -> [T; MAX_TAYLOR_TERMS + 1] {
         let mut d = [T::zero(); MAX_TAYLOR_TERMS + 1];
-        for (k, d) in d.iter_mut().enumerate().take(MAX_TAYLOR_TERMS) {
-            *d = self.c[k + 1] * T::of(POWERS[k + 1]);
-        }
+        self.slope_into(&mut d);
         d
     }
 

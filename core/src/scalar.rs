@@ -15,11 +15,27 @@ pub trait Real: RealField + Copy + Default + core::fmt::Debug + 'static {
     /// 0 and 1 for constant expressions (`T::zero()` is not `const`).
     const ZERO: Self;
     const ONE: Self;
+    /// k as `Self`, k = 0..=[`MAX_TAYLOR_TERMS`] (a polynomial's derivative: no conversion per
+    /// term, which is a software one on the Cortex-M4F).
+    const INTEGERS: [Self; MAX_TAYLOR_TERMS + 1];
     /// Name used by the firmware's Hello message and the CLI.
     const NAME: &'static str;
     fn of(x: f64) -> Self;
     fn as_f64(self) -> f64;
     fn erf(self) -> Self;
+}
+
+/// [`Real::INTEGERS`] for a float type.
+macro_rules! integers {
+    ($t:ty) => {{
+        let mut k: [$t; MAX_TAYLOR_TERMS + 1] = [0.0; MAX_TAYLOR_TERMS + 1];
+        let mut i = 0;
+        while i <= MAX_TAYLOR_TERMS {
+            k[i] = i as $t;
+            i += 1;
+        }
+        k
+    }};
 }
 
 impl Real for f64 {
@@ -28,6 +44,7 @@ impl Real for f64 {
     const SQRT_EPS: Self = 1.0 / 67_108_864.0; // 2^-26
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
+    const INTEGERS: [Self; MAX_TAYLOR_TERMS + 1] = integers!(f64);
     const NAME: &'static str = "f64";
     #[inline]
     fn of(x: f64) -> Self {
@@ -49,6 +66,7 @@ impl Real for f32 {
     const SQRT_EPS: Self = 1.0 / 4096.0; // 2^-12
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
+    const INTEGERS: [Self; MAX_TAYLOR_TERMS + 1] = integers!(f32);
     const NAME: &'static str = "f32";
     #[inline]
     fn of(x: f64) -> Self {

@@ -1133,14 +1133,10 @@ impl<T: Real> Simulator<T> {
             (false, 3) => s0 / T::of(6.0),
             (false, _) => T::zero(),
         };
-        self.raise_peaks(n, t_stop, which, |i, c| {
-            for (k, c) in c.iter_mut().enumerate().take(n + 1) {
-                *c = match i {
-                    0 => u[k][Z1] + base(k),
-                    1 => u[k][Z2] + base(k),
-                    _ => u[k][Z1] - u[k][Z2],
-                };
-            }
+        self.raise_peaks(n, t_stop, which, |i, k| match i {
+            0 => u[k][Z1] + base(k),
+            1 => u[k][Z2] + base(k),
+            _ => u[k][Z1] - u[k][Z2],
         })
     }
 
@@ -1156,24 +1152,27 @@ impl<T: Real> Simulator<T> {
         x[ONE] = self.s.mode.sigma::<T>() * m.f_kin;
         let (u0, vb) = (self.base().0, self.s.vb);
         let external = m.params.excitation == Excitation::External;
-        self.raise_peaks(n, m.h, which, |i, c| {
-            c[0] = match i {
+        // The selected quantities' terms, from the rows a column per state (fixed lengths,
+        // held in registers), then the searches.
+        let mut terms = [[T::zero(); crate::scalar::MAX_TAYLOR_TERMS + 1]; 3];
+        for (i, terms) in terms.iter_mut().enumerate().filter(|&(i, _)| which[i]) {
+            terms[0] = match i {
                 0 => x0[Z1] + u0,
                 1 => x0[Z2] + u0,
                 _ => x0[Z1] - x0[Z2],
             };
-            // All the rows' terms, a column per state: a fixed length, held in registers.
-            let mut terms = [T::zero(); crate::scalar::MAX_TAYLOR_TERMS];
+            let mut sum = [T::zero(); crate::scalar::MAX_TAYLOR_TERMS];
             for (column, &xj) in rows[i].iter().zip(&x) {
-                for (t, &r) in terms.iter_mut().zip(column) {
+                for (t, &r) in sum.iter_mut().zip(column) {
                     *t += r * xj;
                 }
             }
             if external && i < 2 {
-                terms[0] += vb;
+                sum[0] += vb;
             }
-            c[1..=n].copy_from_slice(&terms[..n]);
-        })
+            terms[1..].copy_from_slice(&sum);
+        }
+        self.raise_peaks(n, m.h, which, |i, k| terms[i][k])
     }
 
     /// [`Self::peaks_through`] a whole quiet step from `x0` by the state's series (the
@@ -1187,10 +1186,10 @@ impl<T: Real> Simulator<T> {
     }
 
     /// The running peaks raised by the extrema within [0, t_stop] of the quantities `which`
-    /// selects (of |x1|, |x2|, |x1 − x2|), whose Taylor terms 0..=n `terms(quantity, c)` writes
-    /// into `c`.
+    /// selects (of |x1|, |x2|, |x1 − x2|), whose k-th Taylor terms are `term(quantity, k)`,
+    /// k = 0..=n.
     #[inline(always)]
-    fn raise_peaks(&self, n: usize, t_stop: T, which: [bool; 3], terms: impl Fn(usize, &mut [T])) -> [T; 3] {
+    fn raise_peaks(&self, n: usize, t_stop: T, which: [bool; 3], term: impl Fn(usize, usize) -> T) -> [T; 3] {
         let mut peaks = self.s.peak;
         // Two polynomial buffers serve all three quantities (the firmware's stack).
         let (mut p, mut d) = (Poly::zero(n), Poly::zero(n));
@@ -1202,7 +1201,9 @@ impl<T: Real> Simulator<T> {
             .take(quantities)
             .filter(|(_, (_, w))| *w)
         {
-            terms(i, &mut p.c);
+            for (k, c) in p.c.iter_mut().enumerate().take(n + 1) {
+                *c = term(i, k);
+            }
             raise_peak(&p, &mut d, t_stop, peak);
         }
         peaks
