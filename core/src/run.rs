@@ -94,7 +94,8 @@ impl<T: Real> Runs<T> {
         runs.stuck.set_columns(true, stuck_column);
         let h = model.h.as_f64();
         runs.spans = core::array::from_fn(|k| {
-            // k·h = hi + lo exactly (hi + lo has 2·53 bits; a T = f32 step, 24 + 3).
+            // k·h = hi + lo exactly: fma gives the f64 product's rounding (none for a T = f32
+            // step, whose 24 bits times k ≤ 7 fit in an f64).
             let hi = k as f64 * h;
             let lo = libm::fma(k as f64, h, -hi);
             let value = T::of(hi);

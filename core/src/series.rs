@@ -49,10 +49,8 @@ pub fn moving_norm<T: Real>(a: &Matrix<T>, weights: &[T; N]) -> T {
 }
 
 /// A mode's rates over the moving states by column, `a[j][i]` = A_ij (1/s), and those of A²
-/// (1/s²): aligned, so that SSE2 multiplies straight from memory (a 7×7 matrix's odd columns
-/// are not 16-byte aligned, and the compiler copied all of them to the stack on every call).
+/// (1/s²): all the series multiplies by (its constant column is the friction, apart).
 #[derive(Clone, Copy, Debug)]
-#[repr(C, align(16))]
 pub struct Rates<T> {
     pub a: [[T; MOVING]; MOVING],
     pub a2: [[T; MOVING]; MOVING],
