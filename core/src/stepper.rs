@@ -782,8 +782,15 @@ impl<T: Real> Simulator<T> {
             }
             // Within rounding of h (a call's last step after sums of h; the pulse end after
             // k·h, whose rounding grows with k: a few ulps of the time) the segment is the
-            // internal step itself, which the quiet step may take.
-            if (tau - h).abs() <= h * tiny + (t0.abs() + dt) * T::EPS * T::of(4.0) {
+            // internal step itself, which the quiet step may take. Not by more than rounding
+            // of h where the call returns at transitions: stretched to h, the segment could
+            // find one at the call's end an early return.
+            let slack = if stop_at_event {
+                h * tiny
+            } else {
+                h * tiny + (t0.abs() + dt) * T::EPS * T::of(4.0)
+            };
+            if (tau - h).abs() <= slack {
                 tau = h;
             }
             if self.s.window_left <= T::zero() {
