@@ -11,7 +11,7 @@ use crate::scalar::Real;
 #[cfg(not(target_os = "none"))]
 use crate::scalar::MAX_TAYLOR_TERMS;
 use crate::series::{self, Series};
-use crate::step_matrix::{StepMatrices, MOVING};
+use crate::step_matrix::StepMatrices;
 use nalgebra::{ArrayStorage, SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
@@ -101,9 +101,10 @@ pub struct Model<T: Real> {
     /// The absolute acceleration of mass 1 in each mode (in `Mode`'s order) for the exact law:
     /// a1 = row·x, m/s² (the base acceleration and the friction folded in).
     pub a1_rows: [[T; N]; 4],
-    /// The Taylor series' rates over the moving states, free (and sliding) then stuck: A and
-    /// A² (the series takes two terms at a time: half the latency).
-    pub series_rates: [series::Rates<T>; 2],
+    /// The squares of `a_free` and `a_stick`, 1/s² (the Taylor series takes two terms at a
+    /// time: half the latency).
+    pub a2_free: Matrix<T>,
+    pub a2_stick: Matrix<T>,
     /// The Taylor coefficients of the peak quantities x1 and x2 (absolute) and x1 − x2 over
     /// a quiet step, per family (free and sliding, then stuck) and quantity: the k-th term
     /// (k ≥ 1) is Σ_j `peak_rows[family][quantity][j][k − 1]`·x_j, m/s^k, with the state's
@@ -149,7 +150,8 @@ impl<T: Real> Model<T> {
         r_stick_dot: Vector::from_array_storage(ArrayStorage([[T::ZERO; N]; 1])),
         modes: false,
         a1_rows: [[T::ZERO; N]; 4],
-        series_rates: [series::Rates::ZERO; 2],
+        a2_free: Matrix::from_array_storage(ArrayStorage([[T::ZERO; N]; N])),
+        a2_stick: Matrix::from_array_storage(ArrayStorage([[T::ZERO; N]; N])),
         #[cfg(not(target_os = "none"))]
         peak_rows: [[[[T::ZERO; MAX_TAYLOR_TERMS]; N]; 3]; 2],
         #[cfg(not(target_os = "none"))]
@@ -276,12 +278,10 @@ impl<T: Real> Model<T> {
         }
         // Squares in f64, entry by entry (no matrix-sized temporaries: the firmware's stack).
         let a_stick = |i: usize, j: usize| if held(i) { 0.0 } else { a[(i, j)] };
-        let [free, stick] = &mut self.series_rates;
-        for i in 0..MOVING {
-            for j in 0..MOVING {
-                (free.a[j][i], stick.a[j][i]) = (T::of(a[(i, j)]), T::of(a_stick(i, j)));
-                free.a2[j][i] = T::of((0..N).map(|l| a[(i, l)] * a[(l, j)]).sum());
-                stick.a2[j][i] = T::of((0..N).map(|l| a_stick(i, l) * a_stick(l, j)).sum());
+        for i in 0..N {
+            for j in 0..N {
+                self.a2_free[(i, j)] = T::of((0..N).map(|l| a[(i, l)] * a[(l, j)]).sum());
+                self.a2_stick[(i, j)] = T::of((0..N).map(|l| a_stick(i, l) * a_stick(l, j)).sum());
             }
         }
         self.taylor_weights = series::weights(series::velocity_scale(&self.a_free));
@@ -381,10 +381,17 @@ impl<T: Real> Model<T> {
     pub fn expand(&self, series: &mut Series<T>, mode: Mode, x: &[T; N], tau: T) {
         let w = &self.taylor_weights;
         match mode {
-            Mode::Stick => series.expand(&self.series_rates[1], &[T::zero(); N], self.growth_stick, w, x, tau),
+            Mode::Stick => series.expand(
+                [&self.a_stick, &self.a2_stick],
+                &[T::zero(); N],
+                self.growth_stick,
+                w,
+                x,
+                tau,
+            ),
             _ => {
                 let friction = self.a_slip_col.data.0[0].map(|c| c * (mode.sigma::<T>() * self.f_kin));
-                series.expand(&self.series_rates[0], &friction, self.growth_free, w, x, tau)
+                series.expand([&self.a_free, &self.a2_free], &friction, self.growth_free, w, x, tau)
             }
         }
     }

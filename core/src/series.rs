@@ -48,21 +48,6 @@ pub fn moving_norm<T: Real>(a: &Matrix<T>, weights: &[T; N]) -> T {
         .fold(T::zero(), |acc, v| if v > acc { v } else { acc })
 }
 
-/// A mode's rates over the moving states by column, `a[j][i]` = A_ij (1/s), and those of A²
-/// (1/s²): all the series multiplies by (its constant column is the friction, apart).
-#[derive(Clone, Copy, Debug)]
-pub struct Rates<T> {
-    pub a: [[T; MOVING]; MOVING],
-    pub a2: [[T; MOVING]; MOVING],
-}
-
-impl<T: Real> Rates<T> {
-    pub const ZERO: Self = Rates {
-        a: [[T::ZERO; MOVING]; MOVING],
-        a2: [[T::ZERO; MOVING]; MOVING],
-    };
-}
-
 /// The terms of an expansion (a segment's transitions and extrema are found on the
 /// polynomials of quantities of the state built from them).
 pub struct Series<T: Real> {
@@ -93,15 +78,15 @@ impl<T: Real> Series<T> {
     /// tail bound allows: in the norm of `weights`, with ν = `growth`·τ (`growth` =
     /// [`moving_norm`] of `a`), every later term is at most ν/(k+1) times the one before, so
     /// the tail after term k is below s_k·ν/(k+1−ν), s_k = ‖u_k‖_D·τ^k; it stops once that
-    /// is below an eighth of an ulp of ‖x‖_D. `rates`: A and A² without the constant column;
+    /// is below an eighth of an ulp of ‖x‖_D. `a` = [A, A²], A without its constant column:
     /// `constant` (the friction, 1/s² per unit of the constant state) is that column. Terms
     /// come two at a time, u_{k+1} = A u_k/(k+1) and u_{k+2} = A² u_k/((k+1)(k+2)), both from
     /// u_k: independent products, so the chain of dependent ones is half as long. In place, so
     /// that the caller's frame holds the one copy (the firmware's stack); out of line, one copy
     /// of code.
     #[inline(never)]
-    pub fn expand(&mut self, rates: &Rates<T>, constant: &[T; N], growth: T, weights: &[T; N], x: &[T; N], tau: T) {
-        let (cols, cols2) = (&rates.a, &rates.a2);
+    pub fn expand(&mut self, a: [&Matrix<T>; 2], constant: &[T; N], growth: T, weights: &[T; N], x: &[T; N], tau: T) {
+        let (cols, cols2) = (&a[0].data.0, &a[1].data.0);
         let s = self;
         s.n = T::TAYLOR_TERMS;
         s.u[0] = *x;
