@@ -628,13 +628,7 @@ impl<T: Real> Simulator<T> {
     fn accept_lanes(&mut self, lanes: &RunLanes<T>, from: usize, to: usize, each: &mut impl FnMut(T)) {
         let [u, vb] = &lanes.base;
         for k in from + 1..to {
-            let (z1, z2) = (lanes.at(Z1, k), lanes.at(Z2, k));
-            let p = &mut self.s.peak;
-            p[0] = greater(p[0], (z1 + u[k]).abs());
-            if self.model.params.dofs() == 2 {
-                p[1] = greater(p[1], (z2 + u[k]).abs());
-                p[2] = greater(p[2], (z1 - z2).abs());
-            }
+            self.raise_peaks_at_end(lanes.at(Z1, k), lanes.at(Z2, k), u[k]);
         }
         let (x1, fz, h) = (lanes.state_at(to), self.model.fz, self.model.h);
         self.accept_with_base(
@@ -841,7 +835,6 @@ impl<T: Real> Simulator<T> {
 
     /// Compensated t += dt + rest, `rest` the rounding of dt (a run's k·h, see [`Runs::spans`]):
     /// as accurate as k compensated additions of h, for the cost of one.
-    #[cfg(not(target_os = "none"))]
     #[inline(always)]
     fn add_time_exactly(&mut self, (dt, rest): (T, T)) {
         let y = dt - (self.s.t_lost - rest);
@@ -850,12 +843,9 @@ impl<T: Real> Simulator<T> {
         self.s.t = t;
     }
 
-    /// Compensated t += dt.
+    /// Compensated t += dt (lost − 0 is lost: the same operations as before the runs).
     fn add_time(&mut self, dt: T) {
-        let y = dt - self.s.t_lost;
-        let t = self.s.t + y;
-        self.s.t_lost = (t - self.s.t) - y;
-        self.s.t = t;
+        self.add_time_exactly((dt, T::zero()));
     }
 
     /// Advances up to `tau` ≤ h in the current mode; stops early at a transition.
@@ -1003,13 +993,21 @@ impl<T: Real> Simulator<T> {
         }
         self.s.x = *x1;
         self.s.just_switched = false;
-        self.s.peak[0] = greater(self.s.peak[0], (x1[Z1] + u).abs());
-        if m.params.dofs() == 2 {
-            self.s.peak[1] = greater(self.s.peak[1], (x1[Z2] + u).abs());
-            self.s.peak[2] = greater(self.s.peak[2], (x1[Z1] - x1[Z2]).abs());
-        }
+        self.raise_peaks_at_end(x1[Z1], x1[Z2], u);
         if self.s.mode == Mode::Stick {
             self.s.stuck_time += tau;
+        }
+    }
+
+    /// Raises the running peaks of |x1|, |x2| and |x1 − x2| to their values at a step's end, where
+    /// the masses' displacements are `z1`, `z2` and the base's `u` (m).
+    #[inline(always)]
+    fn raise_peaks_at_end(&mut self, z1: T, z2: T, u: T) {
+        let p = &mut self.s.peak;
+        p[0] = greater(p[0], (z1 + u).abs());
+        if self.model.params.dofs() == 2 {
+            p[1] = greater(p[1], (z2 + u).abs());
+            p[2] = greater(p[2], (z1 - z2).abs());
         }
     }
 
@@ -1168,16 +1166,14 @@ impl<T: Real> Simulator<T> {
                 1 => x0[Z2] + u0,
                 _ => x0[Z1] - x0[Z2],
             };
-            let mut sum = [T::zero(); crate::scalar::MAX_TAYLOR_TERMS];
             for (column, &xj) in rows[i].iter().zip(&x) {
-                for (t, &r) in sum.iter_mut().zip(column) {
+                for (t, &r) in terms[1..].iter_mut().zip(column) {
                     *t += r * xj;
                 }
             }
             if external && i < 2 {
-                sum[0] += vb;
+                terms[1] += vb;
             }
-            terms[1..].copy_from_slice(&sum);
         }
         self.raise_peaks(n, m.h, which, |i, k| terms[i][k])
     }
