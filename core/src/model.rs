@@ -232,11 +232,10 @@ impl<T: Real> Model<T> {
             return Err(ParamError::BadStep { value: h_max });
         }
         let h = h_max / steps;
-        if p.friction_law != FrictionLaw::Coulomb && !(h * smoothed_stiffness(&p) <= crate::stepper::MAX_RK4_SUBSTEPS) {
-            return Err(ParamError::MustBePositive {
-                name: "smoothing",
-                value: -p.smoothing,
-            });
+        let stiffness = smoothed_stiffness(&p);
+        let limit = crate::stepper::MAX_RK4_SUBSTEPS;
+        if p.friction_law != FrictionLaw::Coulomb && !(h * stiffness <= limit) {
+            return Err(ParamError::TooStiff { stiffness, step: h, limit });
         }
 
         // Unit friction (+1 N resisting positive slip) in the constant column: one exponential

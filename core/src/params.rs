@@ -275,6 +275,13 @@ pub enum ParamError {
     BadStep {
         value: f64,
     },
+    /// A smoothed friction law whose stiffness (its largest rate, 1/s) would need more than
+    /// `limit` RK4 sub-steps per internal step of `step` (s).
+    TooStiff {
+        stiffness: f64,
+        step: f64,
+        limit: f64,
+    },
 }
 
 impl ParamError {
@@ -289,6 +296,7 @@ impl ParamError {
             | ParamError::TooSmall { name, .. } => Some(name),
             ParamError::StaticBelowKinetic { .. } => Some("static_friction_ratio"),
             ParamError::NoTimeScale => Some("pulse_duration"),
+            ParamError::TooStiff { .. } => Some("smoothing"),
             ParamError::UnknownName | ParamError::BadStep { .. } => None,
         }
     }
@@ -325,9 +333,18 @@ impl fmt::Display for ParamError {
                 "parameter `pulse_duration` is 0 (one natural period) but the system has no stiffness to give a period; set pulse_duration > 0"
             ),
             ParamError::BadStep { value } => write!(f, "the step must be finite and > 0 (got {value})"),
+            ParamError::TooStiff { stiffness, step, limit } => write!(
+                f,
+                "the smoothed friction law is too stiff: its rate F·smoothing/m (times 2/√π for erf) is {stiffness:e} 1/s, \
+                 which needs {:e} RK4 sub-steps per internal step of {step:e} s, more than {limit:e}; \
+                 lower `smoothing` or `F`, or `max_internal_step`",
+                libm::ceil(stiffness * step)
+            ),
         }
     }
 }
+
+impl core::error::Error for ParamError {}
 
 fn option<E: Copy>(name: &'static str, value: f64, opts: &[(i32, E)]) -> Result<E, ParamError> {
     opts.iter()

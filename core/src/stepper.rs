@@ -55,6 +55,8 @@ impl core::fmt::Display for StepError {
     }
 }
 
+impl core::error::Error for StepError {}
+
 /// What [`Simulator::try_quiet_step`] did.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Quiet {

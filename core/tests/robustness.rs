@@ -52,6 +52,25 @@ fn invalid_parameters_are_typed_errors_that_name_the_parameter() {
 }
 
 #[test]
+fn a_smoothed_law_too_stiff_for_its_sub_steps_is_refused_as_such() {
+    let mut p = Params::default();
+    p.set("friction_law", 1.0).unwrap();
+    p.set("smoothing", 1e12).unwrap();
+    let e = Simulator::<f64>::new(&p, 0.01).unwrap_err();
+    let ParamError::TooStiff { stiffness, step, limit } = e else {
+        panic!("expected TooStiff, got {e:?}")
+    };
+    assert!(stiffness * step > limit, "{e}");
+    let text = e.to_string();
+    assert!(text.contains("too stiff") && text.contains("`smoothing`"), "{text}");
+    assert!(!text.contains("got -"), "no negated value: {text}");
+    assert_eq!(e.name(), Some("smoothing"));
+    // The same law a thousand times softer is accepted.
+    p.set("smoothing", 1e3).unwrap();
+    assert!(Simulator::<f64>::new(&p, 0.01).is_ok());
+}
+
+#[test]
 fn bad_steps_and_inputs_are_refused_and_change_nothing() {
     let mut p = Params::default();
     p.set("excitation", 0.0).unwrap();

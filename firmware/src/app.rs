@@ -94,6 +94,7 @@ fn param_error_kind(e: &ParamError) -> u32 {
         ParamError::NotAnOption { .. } => 5,
         ParamError::NoTimeScale => 6,
         ParamError::BadStep { .. } => 7,
+        ParamError::TooStiff { .. } => 9,
         _ => 8,
     }
 }
