@@ -7,7 +7,7 @@
 //! m1 = k1 = 1 (the defaults).
 
 use anyhow::{anyhow, bail, Result};
-use isolator_core::{FrictionLaw, Params, Simulator, PARAMETERS};
+use isolator_core::{FrictionLaw, Params, Simulator, SweepStepper, PARAMETERS};
 
 /// One metric: its column name, unit and meaning.
 #[derive(Clone, Copy, Debug)]
@@ -130,11 +130,11 @@ fn same_but_friction(a: &Params, b: &Params) -> bool {
 
 /// One simulator reused from run to run: [`Runner::run`] gives exactly what [`run`] gives, but
 /// a run whose parameters and duration differ from the previous run's in F alone (the last axis
-/// of a sweep over F) skips the set-up, its two matrix exponentials: `Simulator::set_friction`
-/// and `reset` leave the simulator bit for bit as `Simulator::new` would build it with that F
-/// (`new` ends by the same `set_friction`).
+/// of a sweep over F) skips the set-up, its two matrix exponentials: `set_friction` and `reset`
+/// leave the simulator bit for bit as `configure` would build it with that F (`configure`
+/// ends by the same change of F).
 pub struct Runner {
-    sim: Simulator<f64>,
+    sim: SweepStepper<f64>,
     /// What `sim` was configured with (its F may since have changed), and the run duration, s.
     configured: Option<(Params, f64)>,
 }
@@ -148,7 +148,7 @@ impl Default for Runner {
 impl Runner {
     pub fn new() -> Self {
         Runner {
-            sim: Simulator::BLANK,
+            sim: SweepStepper::BLANK,
             configured: None,
         }
     }
@@ -164,7 +164,6 @@ impl Runner {
         } else {
             self.configured = None;
             self.sim.configure(params, duration).map_err(|e| anyhow!("{e}"))?;
-            self.sim.enable_runs();
             self.configured = Some((*params, duration));
         }
         simulate(&mut self.sim, duration)
@@ -175,10 +174,10 @@ impl Runner {
 /// external, is held at 0). After every internal step it reads a1 alone (`Simulator::a1`, bit
 /// for bit `outputs().a1`; inside a run of quiet steps, from the run's product), not all the
 /// outputs.
-fn simulate(sim: &mut Simulator<f64>, duration: f64) -> Result<RunMetrics> {
-    let h = sim.internal_step();
+fn simulate(sim: &mut SweepStepper<f64>, duration: f64) -> Result<RunMetrics> {
+    let h = sim.simulator().internal_step();
     let steps = (duration / h).round().max(1.0) as u64;
-    let mut a_prev = sim.a1();
+    let mut a_prev = sim.simulator().a1();
     let mut peak_a1 = a_prev.abs();
     let mut jump: f64 = 0.0;
     // Plain comparisons (a1 is finite): `f64::max` also sorts out NaN, at twice the cost.
@@ -193,12 +192,12 @@ fn simulate(sim: &mut Simulator<f64>, duration: f64) -> Result<RunMetrics> {
         taken += sim.step_internals((steps - 1 - taken) as usize, &mut after_step) as u64;
     }
     // The last step ends exactly at the stop time, whatever the rounding of k·h.
-    let rest = duration - sim.time();
+    let rest = duration - sim.simulator().time();
     if rest > 0.0 {
         sim.advance(rest, 0.0, 0.0).map_err(|e| anyhow!("{e}"))?;
     }
-    after_step(sim.a1());
-    Ok(finished(sim, duration, peak_a1, jump))
+    after_step(sim.simulator().a1());
+    Ok(finished(sim.simulator(), duration, peak_a1, jump))
 }
 
 /// The figures of a run that has reached `duration` (s), given the two acceleration figures

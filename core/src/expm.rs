@@ -4,7 +4,7 @@
 use nalgebra::SMatrix;
 
 /// The matrices this crate exponentiates: the 7-state isolator systems.
-pub type Mat7 = SMatrix<f64, 7, 7>;
+pub(crate) type Mat7 = SMatrix<f64, 7, 7>;
 
 /// Scaled norm bound and Taylor degree: for ‖A/2^s‖₁ ≤ 1/2 the truncation error of degree 18
 /// is below 0.5^19/19! ≈ 2e-23, far under double precision.
@@ -19,13 +19,6 @@ fn norm1(a: &Mat7) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// `exp(A) − I`, or `None` if `A` is not finite or too large to exponentiate.
-pub fn expm_minus_identity(a: &Mat7) -> Option<Mat7> {
-    let mut m = *a;
-    let mut work = [Mat7::zeros(); 2];
-    expm_minus_identity_in_place(&mut m, &mut work).then_some(m)
-}
-
 /// `exp(A) − I` in place: `m` holds A on entry and, if true is returned, exp(A) − I on exit
 /// (false: A is not finite or too large to exponentiate; `m` is then scratch).
 ///
@@ -33,7 +26,7 @@ pub fn expm_minus_identity(a: &Mat7) -> Option<Mat7> {
 /// matrices of `work` (the firmware runs this within a 4 KiB stack), and the result minus the
 /// identity directly, so its small entries keep full relative precision. Squaring uses
 /// (I + E)² − I = E·(2I + E) = 2E + E².
-pub fn expm_minus_identity_in_place(m: &mut Mat7, work: &mut [Mat7; 2]) -> bool {
+pub(crate) fn expm_minus_identity_in_place(m: &mut Mat7, work: &mut [Mat7; 2]) -> bool {
     if !m.iter().all(|x| x.is_finite()) {
         return false;
     }
@@ -77,14 +70,15 @@ pub fn expm_minus_identity_in_place(m: &mut Mat7, work: &mut [Mat7; 2]) -> bool 
     m.iter().all(|x| x.is_finite())
 }
 
-/// `exp(A)`, or `None` if `A` is not finite.
-pub fn expm(a: &Mat7) -> Option<Mat7> {
-    expm_minus_identity(a).map(|e| e + Mat7::identity())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `exp(A)`, or `None` if `A` is not finite or too large to exponentiate.
+    fn expm(a: &Mat7) -> Option<Mat7> {
+        let (mut m, mut work) = (*a, [Mat7::zeros(); 2]);
+        expm_minus_identity_in_place(&mut m, &mut work).then(|| m + Mat7::identity())
+    }
     fn check(a: Mat7) {
         let ours = expm(&a).unwrap();
         let reference = a.exp();

@@ -25,25 +25,35 @@
 // `!(x <= limit)` is deliberate: it also rejects NaN. Coefficient loops index parallel arrays.
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
 
-mod expm;
-pub mod model;
+// What is public: the parameters, the simulator and its outputs. The layers below, in the
+// order data flows through them: the physics (`system`), the numerics it is solved with
+// (`expm`, `series`, `poly`, `step_matrix`), the stepper, and the sweep's stepper on top.
 pub mod outputs;
 pub mod params;
+mod scalar;
+mod system;
+
+mod expm;
 mod poly;
-pub mod scalar;
 mod series;
 #[allow(unsafe_code)]
-pub mod step_matrix;
-pub mod stepper;
-// Sweeps' stepping: host only (the firmware's flash holds no copy of its tables).
-#[cfg(not(target_os = "none"))]
-mod run;
+mod step_matrix;
 
-pub use expm::expm;
-pub use model::Mode;
+mod stepper;
+#[cfg(feature = "sweep")]
+mod sweep;
+
 pub use outputs::{output_index, OutputInfo, Outputs, OUTPUTS};
 pub use params::{
     param_index, Configuration, Excitation, FrictionLaw, ParamError, ParamInfo, ParamKind, Params, PARAMETERS,
 };
-pub use scalar::Real;
+pub use scalar::{Real, MAX_TAYLOR_TERMS};
 pub use stepper::{Advance, Event, Simulator, State, StepError, MAX_EVENTS_PER_STEP, MAX_INTERNAL_STEPS_PER_CALL};
+#[cfg(feature = "sweep")]
+pub use sweep::SweepStepper;
+pub use system::Mode;
+
+/// Where each component sits in [`State::x`].
+pub mod state_layout {
+    pub use crate::system::{HC, HS, N, ONE, V1, V2, Z1, Z2};
+}

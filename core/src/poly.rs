@@ -40,10 +40,10 @@ fn secant<T: Real>(lo: T, v_lo: T, hi: T, v_hi: T) -> T {
 
 /// c[0] + c[1] t + … + c[n] tⁿ as E(t²) + t·O(t²) over the even and the odd terms: two
 /// Horner chains of half the length (a root search evaluates one point after another, so its
-/// time is the chain's latency). Coefficients past the slice count as zero. Out of line on the
-/// firmware (its flash), inlined on a host.
-#[cfg_attr(target_os = "none", inline(never))]
-#[cfg_attr(not(target_os = "none"), inline)]
+/// time is the chain's latency). Coefficients past the slice count as zero. Inlined with the
+/// feature `inline-hot`; else out of line (the firmware's flash).
+#[cfg_attr(not(feature = "inline-hot"), inline(never))]
+#[cfg_attr(feature = "inline-hot", inline)]
 fn horner<T: Real>(c: &[T], n: usize, t: T) -> T {
     let t2 = t * t;
     // n even: c[n] tops the even chain alone; then the pairs (c[2j], c[2j+1]) from the top.

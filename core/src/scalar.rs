@@ -12,6 +12,9 @@ pub trait Real: RealField + Copy + Default + core::fmt::Debug + 'static {
     /// Machine epsilon, and about its square root (a power of two).
     const EPS: Self;
     const SQRT_EPS: Self;
+    /// 64 ulps: the relative slack of a comparison with a value that carries rounding (a sum
+    /// of steps, a bound on a polynomial), far more than that rounding.
+    const SLACK: Self;
     /// 0 and 1 for constant expressions (`T::zero()` is not `const`).
     const ZERO: Self;
     const ONE: Self;
@@ -42,6 +45,7 @@ impl Real for f64 {
     const TAYLOR_TERMS: usize = 18;
     const EPS: Self = f64::EPSILON;
     const SQRT_EPS: Self = 1.0 / 67_108_864.0; // 2^-26
+    const SLACK: Self = 64.0 * f64::EPSILON;
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
     const INTEGERS: [Self; MAX_TAYLOR_TERMS + 1] = integers!(f64);
@@ -64,6 +68,7 @@ impl Real for f32 {
     const TAYLOR_TERMS: usize = 10;
     const EPS: Self = f32::EPSILON;
     const SQRT_EPS: Self = 1.0 / 4096.0; // 2^-12
+    const SLACK: Self = 64.0 * f32::EPSILON;
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
     const INTEGERS: [Self; MAX_TAYLOR_TERMS + 1] = integers!(f32);

@@ -1,8 +1,8 @@
 //! The Taylor expansion of a mode's exact flow over part of a step, x(τ) = Σ u_k τ^k with
 //! u_k = A^k x / k!: the terms, and the state at a time.
 
-use crate::model::{Matrix, N, ONE, V1, V2, Z1, Z2};
 use crate::scalar::{Real, MAX_TAYLOR_TERMS};
+use crate::system::{Matrix, N, ONE, V1, V2, Z1, Z2};
 
 /// 1/k: the factorials by multiplication (a division per term and state costs more than
 /// the whole matrix–vector product).

@@ -5,8 +5,8 @@
 //! linear in x, so one precomputed 10×6 matrix per mode family and a constant column per mode
 //! give them in 60 multiply–adds (x[ONE] = 1 multiplies the constant column).
 
-use crate::model::{Mode, N, ONE};
 use crate::scalar::Real;
+use crate::system::{Family, Mode, N, ONE};
 use nalgebra::SMatrix;
 
 /// Rows of a product: the increments of the six moving states, then the event quantity q and
@@ -41,7 +41,7 @@ impl<T, const R: usize> core::ops::Deref for Rows<T, R> {
 }
 
 /// The step matrices of one internal step h (or, with `R` rows, of a run of them: see the
-/// `run` module).
+/// sweep's tables).
 ///
 /// The event quantity of the sliding modes is the friction DOF's relative velocity v_j (m/s)
 /// and its rate (m/s²), without the slip direction σ (the caller applies it); of the stuck
@@ -94,38 +94,43 @@ impl<T: Real, const R: usize> StepMatrices<T, R> {
         konst: [[T::ZERO; R]; 4],
     };
 
-    /// Sets a family's columns (`stick`: the stuck mode's, else the free and sliding modes')
-    /// from `col(j)`, the product's column for state j; j = ONE: the constant column of Free
-    /// or Stick. Sliding adds σF·[`Self::set_unit`]'s column to Free's.
-    pub fn set_columns(&mut self, stick: bool, col: impl Fn(usize) -> [f64; R]) {
-        let family = stick as usize;
-        for (j, c) in self.cols[family].iter_mut().enumerate() {
+    /// Sets a family's columns from `col(j)`, the product's column for state j; j = ONE: the
+    /// constant column of the family's base mode (Free or Stick). Sliding adds
+    /// σF·[`Self::set_unit`]'s column to Free's.
+    #[cfg(feature = "sweep")]
+    pub fn set_columns(&mut self, family: Family, col: impl Fn(usize) -> [f64; R]) {
+        for (j, c) in self.cols[family.index()].iter_mut().enumerate() {
             *c = col(j).map(T::of);
         }
-        self.konst[if stick { 3 } else { 0 }] = col(ONE).map(T::of);
+        self.konst[family.base_mode().index()] = col(ONE).map(T::of);
     }
 
     /// Sets the constant column per newton of friction resisting positive slip.
+    #[cfg(feature = "sweep")]
     pub fn set_unit(&mut self, unit: &[f64; R]) {
         self.unit = unit.map(T::of);
     }
 
     /// Sets the sliding modes' constant columns for the kinetic friction `f` (N).
     pub fn set_friction(&mut self, f: T) {
-        for (k, sigma) in [(1, f), (2, -f)] {
-            self.konst[k] = core::array::from_fn(|i| self.konst[0][i] + sigma * self.unit[i]);
+        let free = Mode::Free.index();
+        for (mode, force) in [(Mode::SlipPos, f), (Mode::SlipNeg, -f)] {
+            self.konst[mode.index()] = core::array::from_fn(|i| self.konst[free][i] + force * self.unit[i]);
         }
     }
 
-    /// The flow's increment Φ − I over the step of the stuck mode (`stick`) or, with a unit
-    /// friction force resisting positive slip in its constant column, of the free family;
-    /// from the product's columns, in f64.
-    pub fn increment(&self, stick: bool) -> SMatrix<f64, N, N> {
-        let family = stick as usize;
-        let konst = if stick { &self.konst[3] } else { &self.unit };
+    /// The flow's increment Φ − I over the step of the stuck mode or, with a unit friction
+    /// force resisting positive slip in its constant column, of the sliding family; from the
+    /// product's columns, in f64.
+    #[cfg(feature = "sweep")]
+    pub fn increment(&self, family: Family) -> SMatrix<f64, N, N> {
+        let konst = match family {
+            Family::Stick => &self.konst[Mode::Stick.index()],
+            Family::Slip => &self.unit,
+        };
         SMatrix::from_fn(|i, j| match (i < MOVING, j < MOVING) {
             (false, _) => 0.0,
-            (true, true) => self.cols[family][j][i].as_f64(),
+            (true, true) => self.cols[family.index()][j][i].as_f64(),
             (true, false) => konst[i].as_f64(),
         })
     }
@@ -160,8 +165,8 @@ impl<T: Real, const R: usize> StepMatrices<T, R> {
     #[inline(always)]
     fn product_body(&self, mode: Mode, x: &[T; N]) -> Rows<T, R> {
         // Indices, not a choice of references: the compiler then knows every column is aligned.
-        let cols = &self.cols[(mode == Mode::Stick) as usize];
-        let konst = &self.konst[mode as usize];
+        let cols = &self.cols[mode.family().index()];
+        let konst = &self.konst[mode.index()];
         let mut y = Rows(*konst);
         for (col, &xj) in cols.iter().zip(x.iter()) {
             for (yi, &c) in y.0.iter_mut().zip(col.iter()) {
@@ -176,7 +181,7 @@ impl<T: Real> StepMatrices<T> {
     /// Sets the stuck mode from its increment `e` and the rows of f_req and its rate.
     pub fn set_stick(&mut self, e: &SMatrix<f64, N, N>, r: &[f64; N], r_dot: &[f64; N]) {
         let [.., stick] = &mut self.konst;
-        write_columns(e, true, (r, r_dot), &mut self.cols[1], stick);
+        write_columns(e, true, (r, r_dot), &mut self.cols[Family::Stick.index()], stick);
     }
 
     /// Sets the sliding family from the free increment `e_unit` (Φ − I of the free system with a
@@ -186,7 +191,7 @@ impl<T: Real> StepMatrices<T> {
         let mut lq = [0.0; N];
         lq[fv] = 1.0;
         let [free, ..] = &mut self.konst;
-        write_columns(e_unit, false, (&lq, a_fv), &mut self.cols[0], free);
+        write_columns(e_unit, false, (&lq, a_fv), &mut self.cols[Family::Slip.index()], free);
         // Per newton: the increments gain Φ's friction column u, and q' = a_fv·x − σF/m at both ends.
         let u = e_unit.column(ONE);
         let mut unit = [0.0; ROWS];
@@ -255,8 +260,8 @@ mod tests {
         for _ in 0..2000 {
             sim.step();
             let x = sim.state().x;
-            let steps = sim.step_matrices();
-            for mode in [Mode::Free, Mode::SlipPos, Mode::SlipNeg, Mode::Stick] {
+            let steps = &sim.tables.steps;
+            for mode in Mode::ALL {
                 // SAFETY: AVX is available (checked above).
                 let fast = unsafe { steps.product_avx(mode, &x) };
                 assert_eq!(

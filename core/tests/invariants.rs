@@ -1,5 +1,7 @@
 //! Physical and numerical invariants.
 
+#[cfg(feature = "sweep")]
+use isolator_core::SweepStepper;
 use isolator_core::{Params, Simulator};
 
 fn params(set: &[(&str, f64)]) -> Params {
@@ -193,6 +195,7 @@ fn a1_alone_equals_the_a1_output_bit_for_bit() {
     }
 }
 
+#[cfg(feature = "sweep")]
 #[test]
 fn runs_agree_with_single_steps() {
     // Runs of quiet steps (one product for up to seven internal steps) against one step at a
@@ -212,14 +215,12 @@ fn runs_agree_with_single_steps() {
         let tp = p.effective_pulse_duration().max(1.0);
         let (mut one, mut runs) = (
             Simulator::<f64>::new(&p, tp).unwrap(),
-            Simulator::<f64>::new(&p, tp).unwrap(),
+            SweepStepper::<f64>::new(&p, tp).unwrap(),
         );
-        runs.enable_runs();
         if p.excitation == isolator_core::Excitation::External {
             // A held base acceleration that sticks the mass until it is released.
-            for sim in [&mut one, &mut runs] {
-                sim.set_base_acceleration(0.2).unwrap();
-            }
+            one.set_base_acceleration(0.2).unwrap();
+            runs.set_base_acceleration(0.2).unwrap();
         }
         let steps = (3.0 * tp / one.internal_step()).round() as usize;
         let change = steps / 2;
@@ -239,7 +240,7 @@ fn runs_agree_with_single_steps() {
             }
             let before = got.len();
             let limit = if before < change { change } else { steps };
-            let mode = runs.mode();
+            let mode = runs.simulator().mode();
             let n = runs.step_internals(limit - before, |a| got.push(a));
             assert_eq!(got.len(), before + n, "{p:?}: one a1 per step");
             if n > 1 {
@@ -250,6 +251,7 @@ fn runs_agree_with_single_steps() {
         for (k, (a, b)) in expected.iter().zip(&got).enumerate() {
             assert!((a - b).abs() <= 1e-9 * (1.0 + a.abs()), "{p:?} step {k}: a1 {a} vs {b}");
         }
+        let runs = runs.simulator();
         let (oa, ob) = (one.outputs().to_array(), runs.outputs().to_array());
         for i in 0..oa.len() {
             assert!(

@@ -8,10 +8,11 @@
 //!   screens hold over the whole run at once; rows as a step's, over the run, then a1 after
 //!   each step but the last. Where the stuck motion is not that slow, stuck steps go in lanes.
 
-use crate::model::{Mode, Model, N, ONE, V1};
 use crate::params::Configuration;
 use crate::scalar::Real;
 use crate::step_matrix::{StepMatrices, MOVING, QDOT_END, QDOT_START, Q_END, Q_START, ROWS};
+use crate::stepper::tables::Tables;
+use crate::system::{Family, Mode, System, N, ONE, V1};
 use nalgebra::SMatrix;
 
 /// Values per row group of a run in lanes: its start and the ends of its steps.
@@ -36,10 +37,9 @@ pub const A1_AFTER_FIRST: usize = ROWS;
 /// A row functional ℓ·x + σF·`per_newton`: an event quantity, its rate or a1.
 type Functional = ([f64; N], f64);
 
-/// The runs of one model.
+/// The runs of one simulator's system and internal step.
 #[derive(Clone, Debug)]
-pub struct Runs<T> {
-    pub on: bool,
+pub(crate) struct Runs<T> {
     /// Both families' runs in lanes.
     pub lanes: StepMatrices<T, LANE_ROWS>,
     /// Internal steps in a stuck run (1: none; stuck steps go in lanes), and its stuck
@@ -52,19 +52,20 @@ pub struct Runs<T> {
 }
 
 impl<T: Real> Runs<T> {
+    /// Storage to configure in place: takes no run (a stuck run of one step is none, and
+    /// every lane's product is zero).
     pub const OFF: Self = Runs {
-        on: false,
         lanes: StepMatrices::ZERO,
         stuck_steps: 1,
         stuck: StepMatrices::ZERO,
         spans: [(T::ZERO, T::ZERO); LANES],
     };
 
-    /// Sets the runs of `model` at its current F (see [`Runs::set_friction`] for a new one),
-    /// in place (the rows are some 11 KB).
-    pub fn configure(&mut self, model: &Model<T>) {
-        let row = |v: &nalgebra::SVector<T, N>| -> [f64; N] { core::array::from_fn(|j| v[j].as_f64()) };
-        let a1 = |mode: Mode| -> [f64; N] { model.a1_rows[mode as usize].map(|v| v.as_f64()) };
+    /// Sets the runs of `model` (a simulator's system and tables) at its current F (see
+    /// [`Runs::set_friction`] for a new one), in place (the rows are some 11 KB).
+    pub fn configure(&mut self, model: &System<T>, tables: &Tables<T>) {
+        let row = |v: &[T; N]| -> [f64; N] { v.map(|v| v.as_f64()) };
+        let a1 = |mode: Mode| -> [f64; N] { row(&model.a1_rows[mode.index()]) };
         let mut velocity = [0.0; N];
         velocity[model.fv] = 1.0;
         let fv_rate = core::array::from_fn(|j| model.a_free[(model.fv, j)].as_f64());
@@ -79,20 +80,19 @@ impl<T: Real> Runs<T> {
             (a1(Mode::Stick), 0.0),
         ];
         let runs = self;
-        runs.on = true;
-        for (stick, ls) in [(false, &slip), (true, &stick)] {
-            let powers = powers::<LANES>(&model.steps.increment(stick));
-            let column = |j, friction| lane_column(&powers, ls, j, friction, stick);
-            runs.lanes.set_columns(stick, |j| column(j, false));
-            if !stick {
+        for (family, ls) in [(Family::Slip, &slip), (Family::Stick, &stick)] {
+            let powers = powers::<LANES>(&tables.steps.increment(family));
+            let column = |j, friction| lane_column(&powers, ls, j, friction, family);
+            runs.lanes.set_columns(family, |j| column(j, false));
+            if family == Family::Slip {
                 runs.lanes.set_unit(&column(ONE, true));
             }
         }
-        runs.stuck_steps = stuck_steps(model);
-        let stuck_powers = powers::<{ MAX_STUCK_RUN + 1 }>(&model.steps.increment(true));
+        runs.stuck_steps = stuck_steps(model, tables.h);
+        let stuck_powers = powers::<{ MAX_STUCK_RUN + 1 }>(&tables.steps.increment(Family::Stick));
         let stuck_column = |j| stuck_column(&stuck_powers[..=runs.stuck_steps], &stick, j);
-        runs.stuck.set_columns(true, stuck_column);
-        let h = model.h.as_f64();
+        runs.stuck.set_columns(Family::Stick, stuck_column);
+        let h = tables.h.as_f64();
         runs.spans = core::array::from_fn(|k| {
             // k·h = hi + lo exactly: fma gives the f64 product's rounding (none for a T = f32
             // step, whose 24 bits times k ≤ 7 fit in an f64).
@@ -112,7 +112,7 @@ impl<T: Real> Runs<T> {
 
 /// The steps of a stuck run: as many as fit in half a radian of the stuck motion's fastest
 /// rate (the bound the internal step itself keeps to for the free motion).
-fn stuck_steps<T: Real>(model: &Model<T>) -> usize {
+fn stuck_steps<T: Real>(model: &System<T>, h: T) -> usize {
     let p = &model.params;
     // Stuck, the two-DOF design is the primary mass on k1 + k2; the single-DOF mass is held.
     let (w2, damping_rate) = match p.configuration {
@@ -120,7 +120,7 @@ fn stuck_steps<T: Real>(model: &Model<T>) -> usize {
         Configuration::SingleDof => (0.0, 0.0),
     };
     let rho = libm::sqrt(w2) + 2.0 * damping_rate + model.omega.as_f64();
-    let fit = 0.5 / (rho * model.h.as_f64());
+    let fit = 0.5 / (rho * h.as_f64());
     if fit >= MAX_STUCK_RUN as f64 {
         MAX_STUCK_RUN
     } else {
@@ -139,15 +139,16 @@ fn powers<const K: usize>(e: &SMatrix<f64, N, N>) -> [SMatrix<f64, N, N>; K] {
 }
 
 /// ℓ·x after Φ, column j, over Φ's moving rows (row ONE of Φ is that of I); for the
-/// constant column (j = ONE) the friction part alone (`friction`: the free family's Φ
-/// carries a unit friction force there) or the rest (`stick`: the stuck mode's whole column).
-fn through(l: &Functional, phi: &SMatrix<f64, N, N>, j: usize, friction: bool, stick: bool) -> f64 {
+/// constant column (j = ONE) the friction part alone (`friction`: the sliding family's Φ
+/// carries a unit friction force there) or the rest (the stuck mode's whole column; the free
+/// mode's ℓ[ONE] alone).
+fn through(l: &Functional, phi: &SMatrix<f64, N, N>, j: usize, friction: bool, family: Family) -> f64 {
     let moving = (0..MOVING).map(|i| l.0[i] * phi[(i, j)]).sum::<f64>();
-    match (j == ONE, friction, stick) {
+    match (j == ONE, friction, family) {
         (false, ..) => moving,
         (true, true, _) => moving + l.1,
-        (true, false, true) => moving + l.0[ONE],
-        (true, false, false) => l.0[ONE],
+        (true, false, Family::Stick) => moving + l.0[ONE],
+        (true, false, Family::Slip) => l.0[ONE],
     }
 }
 
@@ -157,19 +158,19 @@ fn lane_column(
     ls: &[Functional; 3],
     j: usize,
     friction: bool,
-    stick: bool,
+    family: Family,
 ) -> [f64; LANE_ROWS] {
     let mut col = [0.0; LANE_ROWS];
     for (k, phi) in powers.iter().enumerate() {
         for i in 0..MOVING {
-            col[i * LANES + k] = if j == ONE && !(friction || stick) {
+            col[i * LANES + k] = if j == ONE && !friction && family == Family::Slip {
                 0.0
             } else {
                 phi[(i, j)]
             };
         }
         for (g, l) in ls.iter().enumerate() {
-            col[(GROUP_Q + g) * LANES + k] = through(l, phi, j, friction, stick);
+            col[(GROUP_Q + g) * LANES + k] = through(l, phi, j, friction, family);
         }
     }
     col
@@ -183,12 +184,12 @@ fn stuck_column(powers: &[SMatrix<f64, N, N>], ls: &[Functional; 3], j: usize) -
     for (i, c) in col.iter_mut().enumerate().take(MOVING) {
         *c = phi[(i, j)] - if i == j { 1.0 } else { 0.0 };
     }
-    col[Q_END] = through(&ls[0], phi, j, false, true);
-    col[QDOT_END] = through(&ls[1], phi, j, false, true);
+    col[Q_END] = through(&ls[0], phi, j, false, Family::Stick);
+    col[QDOT_END] = through(&ls[1], phi, j, false, Family::Stick);
     col[Q_START] = ls[0].0[j];
     col[QDOT_START] = ls[1].0[j];
     for (step, phi) in powers.iter().enumerate().take(run).skip(1) {
-        col[A1_AFTER_FIRST + step - 1] = through(&ls[2], phi, j, false, true);
+        col[A1_AFTER_FIRST + step - 1] = through(&ls[2], phi, j, false, Family::Stick);
     }
     col
 }
