@@ -86,16 +86,32 @@ fn test() -> Result<()> {
     c.run("clippy (warnings are errors)", || {
         run(cargo().args(["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"]))
     });
-    c.run("no_std core for thumbv7em-none-eabihf", || {
-        run(cargo().args([
-            "build",
-            "--release",
-            "-p",
-            "isolator-core",
-            "--target",
-            "thumbv7em-none-eabihf",
-        ]))
-    });
+    c.run(
+        "no_std core for thumbv7em-none-eabihf (default features, and none)",
+        || {
+            let thumb = [
+                "build",
+                "--release",
+                "-p",
+                "isolator-core",
+                "--target",
+                "thumbv7em-none-eabihf",
+            ];
+            run(cargo().args(thumb))?;
+            run(cargo().args(thumb).arg("--no-default-features"))
+        },
+    );
+    c.run(
+        "core as the firmware builds it (no default features): clippy and tests on the host",
+        || {
+            let core = ["-p", "isolator-core", "--no-default-features"];
+            run(cargo()
+                .arg("clippy")
+                .args(core)
+                .args(["--all-targets", "--", "-D", "warnings"]))?;
+            run(cargo().args(["test", "--release"]).args(core))
+        },
+    );
     c.run("workspace tests (cargo test --release)", || {
         run(cargo().args(["test", "--workspace", "--release"]))
     });
