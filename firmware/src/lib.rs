@@ -15,13 +15,20 @@ pub mod board;
 pub mod clock;
 pub mod stack;
 
+use isolator_core::Real as _;
 pub use isolator_firmware_stepper::Scalar;
+use isolator_link::builds::{same, Build};
 
-/// This build's name, as in the Hello message and the ELF name.
+/// This build, from the table the host shares ([`isolator_link::builds`]).
 #[cfg(feature = "m4f")]
-pub const BUILD: &str = "m4f";
+pub const THIS: Build = Build::M4F;
 #[cfg(feature = "m7")]
-pub const BUILD: &str = "m7";
+pub const THIS: Build = Build::M7;
+/// This build's name, as in the Hello message and the ELF name.
+pub const BUILD: &str = THIS.name;
+
+// The board module and the stepper's scalar are the ones the table names for this build.
+const _: () = assert!(same(board::active::NAME, THIS.machine) && same(Scalar::NAME, THIS.scalar));
 
 // The Sample message carries every core output.
 const _: () = assert!(isolator_core::OUTPUTS.len() == isolator_link::OUTPUT_COUNT);

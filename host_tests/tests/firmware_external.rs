@@ -65,7 +65,7 @@ fn compare(sets: &[&str], build: Build, tolerance: f64) {
     let done = q.last_done.unwrap();
     eprintln!(
         "{} {sets:?}: {} steps in {} batches, max displacement difference {:.3e} of {scale:.3} m, events {} vs {}, stack {} B",
-        build.name(),
+        build.name,
         done.steps,
         done.steps.div_ceil(isolator_link::MAX_BATCH as u32),
         err / scale,
@@ -84,7 +84,7 @@ fn compare(sets: &[&str], build: Build, tolerance: f64) {
     assert!(
         err <= tolerance * scale,
         "{}: difference {err:e} m > {tolerance:e} x {scale} m",
-        build.name()
+        build.name
     );
     assert_eq!(fw.last("events"), native.last("events"), "event counts differ");
 }
@@ -97,6 +97,6 @@ fn m7_step_batches_match_native() {
 
 #[test]
 fn m4f_step_batches_match_native() {
-    compare(&["k2=2.5", "F=3.1"], Build::M4f, 1e-4);
-    compare(&["configuration=1", "F=4", "c1=0.05"], Build::M4f, 1e-4);
+    compare(&["k2=2.5", "F=3.1"], Build::M4F, 1e-4);
+    compare(&["configuration=1", "F=4", "c1=0.05"], Build::M4F, 1e-4);
 }

@@ -63,7 +63,7 @@ fn valid_run_succeeds(s: &mut Session) {
 fn robustness(build: Build) {
     let mut s = Session::start(build).unwrap();
     assert_eq!(s.hello.protocol, PROTOCOL_VERSION);
-    assert_eq!(s.hello.scalar.as_str(), build.scalar());
+    assert_eq!(s.hello.scalar.as_str(), build.scalar);
     valid_run_succeeds(&mut s);
 
     // Random bytes (with zeros among them): every non-empty chunk is a bad frame.
@@ -188,7 +188,7 @@ fn robustness(build: Build) {
 
 #[test]
 fn m4f_link_robustness() {
-    robustness(Build::M4f);
+    robustness(Build::M4F);
 }
 
 #[test]
@@ -199,7 +199,7 @@ fn m7_link_robustness() {
 /// A run can be stopped by Reset (bytes are served between steps) and refused while busy.
 #[test]
 fn reset_interrupts_a_run_and_busy_is_refused() {
-    let mut s = Session::start(Build::M4f).unwrap();
+    let mut s = Session::start(Build::M4F).unwrap();
     s.configure(&Params::default()).unwrap();
     let mut long = pulse_run(2_000_000);
     long.every = 1_000_000;
@@ -238,14 +238,14 @@ fn realtime_pacing_counts_overruns() {
         spec.realtime = true;
         spec.every = 100;
         let (_, done) = s.run(&spec, None).unwrap();
-        eprintln!("{} real time at 10 kHz: {done:?}", build.name());
-        assert_eq!((done.steps, done.overruns), (300, 0), "{}: {done:?}", build.name());
+        eprintln!("{} real time at 10 kHz: {done:?}", build.name);
+        assert_eq!((done.steps, done.overruns), (300, 0), "{}: {done:?}", build.name);
         // 120 ns period (3 counts): far below one step.
         spec.h = 1.2e-7;
         let (_, done) = s.run(&spec, None).unwrap();
-        eprintln!("{} real time at 8.3 MHz: {done:?}", build.name());
+        eprintln!("{} real time at 8.3 MHz: {done:?}", build.name);
         assert_eq!(done.steps, 300);
-        assert!(done.overruns >= 290, "{}: {done:?}", build.name());
+        assert!(done.overruns >= 290, "{}: {done:?}", build.name);
         // A period the 24-bit SysTick cannot hold is refused, naming h.
         spec.h = 10.0;
         s.send(&Request::Run(spec)).unwrap();
@@ -267,7 +267,7 @@ fn session_drop_stops_qemu() {
     assert!(gone(pid), "QEMU {pid} still running after the session ended");
     // An error in the middle of a run (the host gives up waiting) ends QEMU too.
     let pid = std::thread::spawn(|| {
-        let mut s = Session::start(Build::M4f).unwrap();
+        let mut s = Session::start(Build::M4F).unwrap();
         let pid = s.qemu_pid();
         s.configure(&Params::default()).unwrap();
         s.send(&Request::Run(pulse_run(1_000_000))).unwrap();

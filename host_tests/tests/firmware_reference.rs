@@ -42,15 +42,12 @@ fn reference_cases(build: Build, tolerance: f64) {
         let rel = err / u;
         eprintln!(
             "{} {:<20} max |x - x_ref| = {rel:.3e} U, {} events, {} instructions/step",
-            build.name(),
-            case.id,
-            done.events,
-            done.instructions_per_step
+            build.name, case.id, done.events, done.instructions_per_step
         );
         assert!(
             rel <= tolerance,
             "{} {}: max displacement error {rel:e} U > {tolerance:e} U",
-            build.name(),
+            build.name,
             case.id
         );
         // The device counts the same transitions as the core on the host.
@@ -59,7 +56,7 @@ fn reference_cases(build: Build, tolerance: f64) {
             traj.last("events"),
             native.last("events"),
             "{} {}: events differ from the native backend",
-            build.name(),
+            build.name,
             case.id
         );
         if rel > worst.0 {
@@ -68,7 +65,7 @@ fn reference_cases(build: Build, tolerance: f64) {
     }
     eprintln!(
         "{}: worst case {} at {:.3e} U over {} cases",
-        build.name(),
+        build.name,
         worst.1,
         worst.0,
         cases.len()
@@ -82,5 +79,5 @@ fn m7_matches_reference_within_1e_9() {
 
 #[test]
 fn m4f_matches_reference_within_1e_4() {
-    reference_cases(Build::M4f, 1e-4);
+    reference_cases(Build::M4F, 1e-4);
 }

@@ -4,6 +4,7 @@
 
 use crate::{cargo, project_root, run, target_dir};
 use anyhow::{anyhow, bail, Context, Result};
+use isolator_link::builds::{Build, FIRMWARE_DIR, QEMU_ARGS};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -18,11 +19,8 @@ const STEP_TARGET: u64 = 600;
 const CYCLE_FACTOR: f64 = 1.5;
 const M4F_HZ: f64 = 168e6;
 
-/// The two builds: name, cargo features, extra rustflags, QEMU machine and CPU.
-pub const BUILDS: [(&str, &str, &[&str], &str, &str); 2] = [
-    ("m4f", "m4f", &[], "mps2-an386", "cortex-m4"),
-    ("m7", "m7", &["-C", "target-cpu=cortex-m7"], "mps2-an500", "cortex-m7"),
-];
+/// Longest QEMU run of the runner script and the on-target tests, seconds.
+const QEMU_TIMEOUT_S: u32 = 120;
 
 fn firmware_dir() -> PathBuf {
     project_root().join("firmware")
@@ -30,7 +28,58 @@ fn firmware_dir() -> PathBuf {
 
 /// Where the ELFs go: `<target>/firmware/`.
 pub fn out_dir() -> PathBuf {
-    target_dir().join("firmware")
+    target_dir().join(FIRMWARE_DIR)
+}
+
+/// firmware/qemu-runner.sh, the cargo runner of `cargo run` in firmware/, as generated from
+/// [`Build::ALL`] (the first build is the fallback).
+pub fn runner_script() -> String {
+    let mut cases = String::new();
+    for b in &Build::ALL[1..] {
+        cases += &format!("  *{}*) machine={}; cpu={} ;;\n", b.name, b.machine, b.cpu);
+    }
+    let d = Build::ALL[0];
+    let others: Vec<String> = Build::ALL[1..].iter().map(|b| format!("`{}`", b.name)).collect();
+    format!(
+        r#"#!/bin/sh
+# Generated from isolator_link::builds (firmware/link/src/builds.rs) by `cargo xtask firmware`;
+# edit the table there, not this file (`cargo test -p xtask` checks that it is current).
+# Cargo runner: boots an ELF under QEMU with semihosting on stdout, UART0 unconnected.
+# The {others} build (an ELF whose path contains its name, as `cargo xtask firmware` builds it
+# into firmware/target/<build>/, or ISOLATOR_BUILD=<build>) runs on its machine, everything
+# else as `{}` on {}.
+elf="$1"; shift
+case "${{ISOLATOR_BUILD:-$elf}}" in
+{cases}  *) machine={}; cpu={} ;;
+esac
+exec timeout {QEMU_TIMEOUT_S} qemu-system-arm -machine "$machine" -cpu "$cpu" -serial null \
+  {} \
+  -kernel "$elf" "$@"
+"#,
+        d.name,
+        d.machine,
+        d.machine,
+        d.cpu,
+        QEMU_ARGS.join(" "),
+        others = others.join(", "),
+    )
+}
+
+fn runner_path() -> PathBuf {
+    firmware_dir().join("qemu-runner.sh")
+}
+
+/// Rewrites firmware/qemu-runner.sh if the table changed.
+fn write_runner_script() -> Result<()> {
+    let want = runner_script();
+    if std::fs::read_to_string(runner_path()).ok().as_deref() != Some(want.as_str()) {
+        eprintln!(
+            "xtask: regenerating {} from isolator_link::builds",
+            runner_path().display()
+        );
+        std::fs::write(runner_path(), want).with_context(|| format!("writing {}", runner_path().display()))?;
+    }
+    Ok(())
 }
 
 fn tool(candidates: &[&str]) -> Result<String> {
@@ -53,25 +102,26 @@ fn tool(candidates: &[&str]) -> Result<String> {
 pub fn build() -> Result<()> {
     let out = out_dir();
     std::fs::create_dir_all(&out)?;
-    for (name, features, flags, _, _) in BUILDS {
-        let tdir = firmware_dir().join("target").join(name);
+    write_runner_script()?;
+    for b in Build::ALL {
+        let tdir = firmware_dir().join("target").join(b.name);
         let mut cmd = cargo();
         cmd.current_dir(firmware_dir())
-            .args(["build", "--release", "--bins", "--features", features, "--target-dir"])
+            .args(["build", "--release", "--bins", "--features", b.feature, "--target-dir"])
             .arg(&tdir)
             .env_remove("RUSTFLAGS")
             .env_remove("CARGO_ENCODED_RUSTFLAGS")
             .env_remove("CARGO_TARGET_DIR");
-        if !flags.is_empty() {
-            let list: Vec<String> = flags.iter().map(|f| format!("\"{f}\"")).collect();
+        if !b.rustflags.is_empty() {
+            let list: Vec<String> = b.rustflags.iter().map(|f| format!("\"{f}\"")).collect();
             cmd.arg("--config")
                 .arg(format!("target.thumbv7em-none-eabihf.rustflags=[{}]", list.join(",")));
         }
         run(&mut cmd)?;
         let bin = tdir.join("thumbv7em-none-eabihf/release");
         for (from, to) in [
-            ("isolator-firmware", format!("isolator-{name}.elf")),
-            ("isolator-selftest", format!("isolator-{name}-selftest.elf")),
+            ("isolator-firmware", b.elf_name()),
+            ("isolator-selftest", b.selftest_elf_name()),
         ] {
             std::fs::copy(bin.join(from), out.join(&to))
                 .with_context(|| format!("copying {} to {}", bin.join(from).display(), out.join(&to).display()))?;
@@ -243,21 +293,21 @@ pub fn headline(isolator: &Path, backend: &str) -> Result<RunStats> {
 }
 
 /// Runs one build's on-target unit tests under QEMU; their output and exit status.
-pub fn selftest(name: &str) -> Result<String> {
-    let (_, _, _, machine, cpu) = BUILDS
-        .iter()
-        .find(|b| b.0 == name)
-        .ok_or_else(|| anyhow!("no build {name}"))?;
-    let elf = out_dir().join(format!("isolator-{name}-selftest.elf"));
+pub fn selftest(b: Build) -> Result<String> {
+    let name = b.name;
+    let elf = out_dir().join(b.selftest_elf_name());
     let o = Command::new("timeout")
-        .args(["120", "qemu-system-arm", "-machine", machine, "-cpu", cpu])
-        .args(["-display", "none", "-monitor", "none", "-serial", "null"])
+        .arg(QEMU_TIMEOUT_S.to_string())
         .args([
-            "-icount",
-            "shift=0,sleep=off",
-            "-semihosting-config",
-            "enable=on,target=native",
+            "qemu-system-arm",
+            "-machine",
+            b.machine,
+            "-cpu",
+            b.cpu,
+            "-serial",
+            "null",
         ])
+        .args(QEMU_ARGS)
         .arg("-kernel")
         .arg(&elf)
         .output()
@@ -290,8 +340,9 @@ pub fn report() -> Result<()> {
     let mut over = vec![];
     let mut m4f_free = 0;
     let mut m4f_max = 0;
-    for (name, ..) in BUILDS {
-        let elf = out_dir().join(format!("isolator-{name}.elf"));
+    for b in Build::ALL {
+        let name = b.name;
+        let elf = out_dir().join(b.elf_name());
         let (flash, ram) = sizes(&elf)?;
         let panics = panic_sites(&elf)?;
         let s = headline(&iso, &format!("qemu-{name}"))?;
@@ -352,8 +403,8 @@ pub fn check() -> Result<()> {
             "src/bin/selftest.rs",
             "stepper/src/lib.rs",
         ]))?;
-    for (name, features, ..) in BUILDS {
-        let tdir = firmware_dir().join("target").join(name);
+    for b in Build::ALL {
+        let tdir = firmware_dir().join("target").join(b.name);
         run(cargo()
             .current_dir(firmware_dir())
             .args([
@@ -362,7 +413,7 @@ pub fn check() -> Result<()> {
                 "--workspace",
                 "--bins",
                 "--features",
-                features,
+                b.feature,
                 "--target-dir",
             ])
             .arg(&tdir)
@@ -373,8 +424,9 @@ pub fn check() -> Result<()> {
     build()?;
     let iso = isolator()?;
     let mut problems = vec![];
-    for (name, ..) in BUILDS {
-        let elf = out_dir().join(format!("isolator-{name}.elf"));
+    for b in Build::ALL {
+        let name = b.name;
+        let elf = out_dir().join(b.elf_name());
         let (flash, ram) = sizes(&elf)?;
         let panics = panic_sites(&elf)? as u64;
         let allowed = ratchet(&format!("panic_sites.{name}"))?;
@@ -427,8 +479,8 @@ pub fn check() -> Result<()> {
 
 /// The on-target unit tests of both builds.
 pub fn selftests() -> Result<()> {
-    for (name, ..) in BUILDS {
-        selftest(name)?;
+    for b in Build::ALL {
+        selftest(b)?;
     }
     Ok(())
 }
@@ -480,4 +532,18 @@ pub fn demo() -> Result<()> {
         println!("{backend:<10} {:>14.9} {:>14.9} {instr:>22}", s.peak_x1, s.peak_x2);
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn runner_script_is_current() {
+        let path = super::runner_path();
+        let committed = std::fs::read_to_string(&path).unwrap();
+        assert!(
+            committed == super::runner_script(),
+            "{} is not the one generated from isolator_link::builds; run `cargo xtask firmware`",
+            path.display()
+        );
+    }
 }

@@ -36,7 +36,7 @@ pub fn create(name: &str) -> Result<Box<dyn Backend>> {
         "native" => Ok(Box::new(native::Native)),
         "fmu" => Ok(Box::new(fmu::Fmu)),
         "fmu3" => Ok(Box::new(fmu3::Fmu3)),
-        "qemu-m4f" => Ok(Box::new(qemu::Qemu::new(qemu::Build::M4f))),
+        "qemu-m4f" => Ok(Box::new(qemu::Qemu::new(qemu::Build::M4F))),
         "qemu-m7" => Ok(Box::new(qemu::Qemu::new(qemu::Build::M7))),
         other => {
             let known: Vec<&str> = BACKENDS.iter().map(|b| b.0).collect();

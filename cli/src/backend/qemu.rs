@@ -9,6 +9,7 @@ use crate::scenario::Scenario;
 use crate::trajectory::{Trajectory, COLUMNS};
 use anyhow::{anyhow, bail, Context, Result};
 use isolator_core::{Excitation, Params, PARAMETERS};
+use isolator_link::builds::{FIRMWARE_DIR, QEMU_ARGS};
 use isolator_link::{
     decode_body, encode_frame, Ack, DecodeError, Decoder, DoneInfo, ErrorInfo, FrameError, HelloInfo, Param, Request,
     RequestKind, Response, RunSpec, SampleMsg, MAX_BATCH, MAX_PAYLOAD, MAX_WIRE, PROTOCOL_VERSION, RESPONSE_VARIANTS,
@@ -21,65 +22,25 @@ use std::sync::mpsc::{self, Receiver, RecvTimeoutError};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-/// One of the two firmware builds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Build {
-    /// Cortex-M4F, f32 stepper, QEMU `mps2-an386`.
-    M4f,
-    /// Cortex-M7 with the double-precision FPU, f64 stepper, QEMU `mps2-an500`.
-    M7,
-}
+/// The firmware builds (`isolator_link::builds`, the table xtask builds them from).
+pub use isolator_link::builds::Build;
 
-impl Build {
-    pub const ALL: [Build; 2] = [Build::M4f, Build::M7];
-
-    /// `m4f` or `m7`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Build::M4f => "m4f",
-            Build::M7 => "m7",
-        }
+/// The ELF of `build`: `$ISOLATOR_FIRMWARE_DIR/isolator-<build>.elf`, by default under
+/// `<target dir>/firmware/`, where `cargo xtask firmware` puts it.
+pub fn elf(build: Build) -> Result<PathBuf> {
+    let dir = match std::env::var_os("ISOLATOR_FIRMWARE_DIR") {
+        Some(d) => PathBuf::from(d),
+        None => target_dir().join(FIRMWARE_DIR),
+    };
+    let elf = dir.join(build.elf_name());
+    if !elf.is_file() {
+        bail!(
+            "firmware {} not found; build it with `cargo xtask firmware` (or set ISOLATOR_FIRMWARE_DIR to the folder holding {})",
+            elf.display(),
+            build.elf_name()
+        );
     }
-
-    pub fn machine(self) -> &'static str {
-        match self {
-            Build::M4f => "mps2-an386",
-            Build::M7 => "mps2-an500",
-        }
-    }
-
-    pub fn cpu(self) -> &'static str {
-        match self {
-            Build::M4f => "cortex-m4",
-            Build::M7 => "cortex-m7",
-        }
-    }
-
-    /// The stepper's scalar type.
-    pub fn scalar(self) -> &'static str {
-        match self {
-            Build::M4f => "f32",
-            Build::M7 => "f64",
-        }
-    }
-
-    /// The ELF of this build: `$ISOLATOR_FIRMWARE_DIR/isolator-<build>.elf`, by default under
-    /// `<target dir>/firmware/`, where `cargo xtask firmware` puts it.
-    pub fn elf(self) -> Result<PathBuf> {
-        let dir = match std::env::var_os("ISOLATOR_FIRMWARE_DIR") {
-            Some(d) => PathBuf::from(d),
-            None => target_dir().join("firmware"),
-        };
-        let elf = dir.join(format!("isolator-{}.elf", self.name()));
-        if !elf.is_file() {
-            bail!(
-                "firmware {} not found; build it with `cargo xtask firmware` (or set ISOLATOR_FIRMWARE_DIR to the folder holding isolator-{}.elf)",
-                elf.display(),
-                self.name()
-            );
-        }
-        Ok(elf)
-    }
+    Ok(elf)
 }
 
 /// Cargo's target directory of this workspace (honours CARGO_TARGET_DIR).
@@ -137,21 +98,15 @@ impl Drop for Session {
 impl Session {
     /// Starts QEMU with the build's ELF and exchanges Hello.
     pub fn start(build: Build) -> Result<Self> {
-        let elf = build.elf()?;
+        let elf = elf(build)?;
         let listener = TcpListener::bind("127.0.0.1:0").context("cannot listen on 127.0.0.1")?;
         let port = listener.local_addr()?.port();
         let mut cmd = Command::new("qemu-system-arm");
-        cmd.args(["-machine", build.machine(), "-cpu", build.cpu()])
-            .args(["-display", "none", "-monitor", "none"])
-            .args(["-icount", "shift=0,sleep=off"])
+        cmd.args(["-machine", build.machine, "-cpu", build.cpu])
+            .args(QEMU_ARGS)
             .arg("-chardev")
             .arg(format!("socket,id=u0,host=127.0.0.1,port={port},server=off,nodelay=on"))
-            .args([
-                "-serial",
-                "chardev:u0",
-                "-semihosting-config",
-                "enable=on,target=native",
-            ])
+            .args(["-serial", "chardev:u0"])
             .arg("-kernel")
             .arg(&elf)
             .stdin(Stdio::null())
@@ -244,14 +199,14 @@ impl Session {
         s.send(&Request::Hello)?;
         match s.recv()? {
             Response::Hello(h) => {
-                if h.protocol != PROTOCOL_VERSION || h.build.as_str() != build.name() {
+                if h.protocol != PROTOCOL_VERSION || h.build.as_str() != build.name {
                     bail!(
                         "{}: the device speaks protocol {} as build `{}`; this host speaks {} and expected `{}`",
                         elf.display(),
                         h.protocol,
                         h.build,
                         PROTOCOL_VERSION,
-                        build.name()
+                        build.name
                     );
                 }
                 s.hello = h;
@@ -304,7 +259,7 @@ impl Session {
             ),
             None => bail!(
                 "no reply from the {} firmware within {REPLY_TIMEOUT:?}",
-                self.build.name()
+                self.build.name
             ),
         }
     }
@@ -391,7 +346,7 @@ impl Qemu {
         Qemu {
             build,
             last_done: None,
-            name: format!("qemu-{}", build.name()),
+            name: format!("qemu-{}", build.name),
         }
     }
 

@@ -14,6 +14,10 @@
 #![no_std]
 #![forbid(unsafe_code)]
 
+#[cfg(feature = "std")]
+extern crate std;
+
+pub mod builds;
 pub mod cobs;
 pub mod crc;
 pub mod frame;

@@ -3,11 +3,10 @@
 //! core clock that drives SysTick.
 
 use super::cmsdk_uart::CmsdkUart;
+use isolator_link::builds::Build;
 
-/// Board name, as in the Hello message.
-pub const NAME: &str = "mps2-an386";
-/// QEMU `-cpu` of this board.
-pub const CPU: &str = "cortex-m4";
+/// Board name, as in the Hello message: the QEMU machine of the m4f build.
+pub const NAME: &str = Build::M4F.machine;
 /// Core (and SysTick) clock, Hz.
 pub const CLOCK_HZ: u32 = 25_000_000;
 /// UART0, wired to QEMU's first `-serial`.
