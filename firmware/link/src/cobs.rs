@@ -1,5 +1,12 @@
 //! Consistent Overhead Byte Stuffing: removes every 0x00 from a payload so that 0x00 can delimit
 //! frames. Both directions bound every index and report failure instead of panicking.
+//!
+//! Written here rather than taken from the `cobs` crate (0.3, already in the build under
+//! postcard), measured on the m4f firmware: its `encode`/`try_encode` leaves out the 0x01 code
+//! byte that ends a payload whose last zero-free run is 254 bytes (this encoder, as in the COBS
+//! paper, sends it: other bytes on the wire); postcard's COBS flavour sends the same bytes as
+//! this one but costs 66 B more flash; the crate's `decode_in_place` adds a panic call site (its
+//! indexing), over the ratchet, and its panic-free `DecoderState` 140 B of flash.
 
 /// Largest encoded length of a `n`-byte payload (one code byte per 254 data bytes, plus one).
 pub const fn max_encoded_len(n: usize) -> usize {
