@@ -259,3 +259,139 @@ mod tests {
         }
     }
 }
+
+/// Frames as the link has always sent them, recorded from its COBS encoder and nibble-table
+/// CRC-32 before the `crc` crate replaced the CRC (commit ed28ddf). The host, the firmware and
+/// any user's tool share these bytes: a change here is a protocol change.
+#[cfg(test)]
+mod golden {
+    use super::*;
+    use crate::messages::*;
+
+    fn hex(bytes: &[u8]) -> std::string::String {
+        bytes.iter().map(|b| std::format!("{b:02x}")).collect()
+    }
+
+    fn framed(r: &impl Serialize) -> std::string::String {
+        let mut raw = [0u8; MAX_PAYLOAD];
+        let mut out = [0u8; MAX_WIRE];
+        let n = encode_frame(r, &mut raw, &mut out).unwrap();
+        hex(&out[..n])
+    }
+
+    #[test]
+    fn messages_frame_to_the_recorded_bytes() {
+        let mut samples = heapless::Vec::<f64, MAX_BATCH>::new();
+        for i in 0..MAX_BATCH {
+            samples.push(1.0 + i as f64 * 0.123_456_789).unwrap();
+        }
+        let mut params = heapless::Vec::<Param, MAX_PARAMS>::new();
+        params
+            .push(Param {
+                name: name_of("k2"),
+                value: 2.5,
+            })
+            .unwrap();
+        params
+            .push(Param {
+                name: name_of("F"),
+                value: 3.1,
+            })
+            .unwrap();
+        let mut outputs = [0.0f64; OUTPUT_COUNT];
+        for (i, o) in outputs.iter_mut().enumerate() {
+            *o = (i as f64 - 7.0) * 0.1;
+        }
+        let hello = HelloInfo {
+            protocol: 1,
+            build: label("m4f"),
+            board: label("mps2-an386"),
+            scalar: label("f32"),
+            capabilities: 31,
+            max_batch: 32,
+            queue: 64,
+            clock_hz: 25_000_000,
+        };
+        let run = RunSpec {
+            steps: 1000,
+            h: 0.013,
+            last_step: 0.0,
+            every: 1,
+            realtime: true,
+            a0: -2.5,
+        };
+        assert_eq!(framed(&Request::Hello), "00020105be23c25800");
+        assert_eq!(
+            framed(&Request::Configure(params)),
+            "0007010102026b3201010101011104400146cdcccccccccc08408917f90200"
+        );
+        assert_eq!(
+            framed(&Request::Run(run)),
+            "000d0103e80739b4c876be9f8a3f0101010101010103010101010101010704c09f74b36100"
+        );
+        assert_eq!(
+            framed(&Request::Step(samples)),
+            concat!(
+                "0004010420010101010149f03f369673d3adf9f13f6c2ce7a65bf3f33fa2c25a7a09edf53fd858ce",
+                "4db7e6f73f0eef412165e0f93f4485b5f412dafb3f7a1b29c8c0d3fd3fb0b19c9b6ecdff3ff22388",
+                "378ee34a400eef412165e0014028bafb0a3cdd02404485b5f412da03405e506fdee9d604407a1b29",
+                "c8c0d3054094e6e2b197d00640b0b19c9b6ecd0740ca7c568545ca0840e547106f1cc709406c13ca",
+                "58f3c30a401bde8342cac00b4036a93d2ca1bd0c405174f71578ba0d406c3fb1ff4eb70e40870a6b",
+                "e925b40f40d16a92697e5810405e506fdee9d61040ec354c53555511407a1b29c8c0d31140070106",
+                "3d2c52124094e6e2b197d0124022ccbf26034f13404438f53000",
+            )
+        );
+        assert_eq!(
+            framed(&Response::Hello(hello)),
+            "0002012001036d34660a6d7073322d616e333836036633321f2040c0f0f50b9eb2dea200"
+        );
+        assert_eq!(
+            framed(&Response::Error(ErrorInfo::naming(
+                ErrorCode::InvalidParameter,
+                "k2",
+                7
+            ))),
+            "000c010206026b3207f9ad0c6400"
+        );
+        let sample = SampleMsg {
+            step: 12,
+            time: 0.12,
+            outputs,
+        };
+        assert_eq!(
+            framed(&Response::Sample(sample)),
+            concat!(
+                "001c01030cb81e85eb51b8be3f676666666666e6bf343333333333e3bf010101010123e0bf9a9999",
+                "999999d9bf343333333333d3bf9a9999999999c9bf9a9999999999b9bf01010101010101219a9999",
+                "999999b93f9a9999999999c93f343333333333d33f9a9999999999d93f010101010117e03f343333",
+                "333333e33f676666666666e63f3ef85d2500",
+            )
+        );
+    }
+
+    /// A payload whose last zero-free run is exactly 254 bytes ends with a 0x01 code byte, as
+    /// in the COBS paper (the `cobs` crate's own encoder would leave it out: see cobs.rs).
+    #[test]
+    fn a_final_254_byte_run_keeps_its_trailing_code() {
+        let mut raw = [0u8; MAX_PAYLOAD];
+        let mut out = [0u8; MAX_WIRE];
+        let mut found = 0;
+        for seed in 0..64u32 {
+            let body: std::vec::Vec<u8> = (0..249).map(|i| ((i * 13 + seed) % 255 + 1) as u8).collect();
+            let n = frame_bytes(1, &body, &mut raw, &mut out).unwrap();
+            // A zero-free payload (CRC included): one full block (code 0xFF), then the code 0x01.
+            if out[1] == 0xFF {
+                assert_eq!(n, 1 + 1 + 254 + 1 + 1);
+                assert_eq!(&out[n - 2..n], &[1, 0]);
+                found += 1;
+            }
+        }
+        assert!(found > 0);
+    }
+
+    #[test]
+    fn crc_check_value() {
+        assert_eq!(crc32(b"123456789"), 0xCBF4_3926);
+        assert_eq!(crc32(b""), 0);
+    }
+}
