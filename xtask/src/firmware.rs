@@ -4,7 +4,7 @@
 
 use crate::{cargo, project_root, run, target_dir};
 use anyhow::{anyhow, bail, Context, Result};
-use isolator_link::builds::{Build, FIRMWARE_DIR, QEMU_ARGS};
+use isolator_link::builds::{elf_dir, Build, QEMU_ARGS};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -28,7 +28,7 @@ fn firmware_dir() -> PathBuf {
 
 /// Where the ELFs go: `<target>/firmware/`.
 pub fn out_dir() -> PathBuf {
-    target_dir().join(FIRMWARE_DIR)
+    elf_dir(&target_dir())
 }
 
 /// firmware/qemu-runner.sh, the cargo runner of `cargo run` in firmware/, as generated from

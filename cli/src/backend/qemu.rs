@@ -9,7 +9,7 @@ use crate::scenario::Scenario;
 use crate::trajectory::{Trajectory, COLUMNS};
 use anyhow::{anyhow, bail, Context, Result};
 use isolator_core::{Excitation, Params, PARAMETERS};
-use isolator_link::builds::{FIRMWARE_DIR, QEMU_ARGS};
+use isolator_link::builds::{elf_dir, QEMU_ARGS};
 use isolator_link::{
     decode_body, encode_frame, Ack, DecodeError, Decoder, DoneInfo, ErrorInfo, FrameError, HelloInfo, Param, Request,
     RequestKind, Response, RunSpec, SampleMsg, MAX_BATCH, MAX_PAYLOAD, MAX_WIRE, PROTOCOL_VERSION, RESPONSE_VARIANTS,
@@ -30,7 +30,7 @@ pub use isolator_link::builds::Build;
 pub fn elf(build: Build) -> Result<PathBuf> {
     let dir = match std::env::var_os("ISOLATOR_FIRMWARE_DIR") {
         Some(d) => PathBuf::from(d),
-        None => target_dir().join(FIRMWARE_DIR),
+        None => elf_dir(&target_dir()),
     };
     let elf = dir.join(build.elf_name());
     if !elf.is_file() {

@@ -42,7 +42,7 @@ impl Build {
     /// Every build, the default (the runner's fallback) first.
     pub const ALL: [Build; 2] = [Build::M4F, Build::M7];
 
-    /// The firmware ELF's file name, `isolator-<name>.elf` (in [`FIRMWARE_DIR`]).
+    /// The firmware ELF's file name, `isolator-<name>.elf` (in [`elf_dir`]).
     #[cfg(feature = "std")]
     pub fn elf_name(&self) -> std::string::String {
         std::format!("isolator-{}.elf", self.name)
@@ -55,8 +55,12 @@ impl Build {
     }
 }
 
-/// The folder under cargo's target directory where `cargo xtask firmware` puts the ELFs.
-pub const FIRMWARE_DIR: &str = "firmware";
+/// Where `cargo xtask firmware` puts the ELFs: `<target>/firmware/`, under cargo's target
+/// directory `target` (the CLI's qemu backends look there unless ISOLATOR_FIRMWARE_DIR says).
+#[cfg(feature = "std")]
+pub fn elf_dir(target: &std::path::Path) -> std::path::PathBuf {
+    target.join("firmware")
+}
 
 /// QEMU's options shared by every firmware run beside `-machine`, `-cpu`, the serial port and
 /// `-kernel`: no display or monitor, `-icount shift=0,sleep=off` (SysTick counts 1 tick per
