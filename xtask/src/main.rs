@@ -21,12 +21,8 @@ pub fn project_root() -> PathBuf {
         .to_path_buf()
 }
 
-/// Cargo's target directory (honours CARGO_TARGET_DIR).
-pub fn target_dir() -> PathBuf {
-    std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| project_root().join("target"))
-}
+/// Cargo's target directory (honours CARGO_TARGET_DIR), the one the FMU importers look in.
+pub use fmu_description::paths::target_dir;
 
 /// Runs a command in the project root, echoing it; fails if it fails.
 pub fn run(cmd: &mut Command) -> Result<()> {

@@ -11,32 +11,26 @@ mod reference;
 use crate::{cargo, project_root, run, target_dir};
 use anyhow::{bail, Context, Result};
 use fmu_description::model_description::{self as md, MODEL_NAME};
+use fmu_description::paths;
 use isolator_core::{Params, Simulator};
 use reference::{in_csv, readme, ref_opt, reference};
 use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::Command;
 
-/// Directory of the FMU and its cross-check files.
-pub fn out_dir() -> PathBuf {
-    target_dir().join("fmu")
-}
-
-/// Path of the FMI 2.0 FMU.
-pub fn fmu_path() -> PathBuf {
-    out_dir().join(format!("{MODEL_NAME}.fmu"))
-}
-
-/// Path of the FMI 3.0 FMU.
-pub fn fmu3_path() -> PathBuf {
-    out_dir().join(format!("{MODEL_NAME}-fmi3.fmu"))
-}
-
+/// Directory of the FMUs and their cross-check files.
+pub use fmu_description::paths::fmu_dir as out_dir;
 /// The two FMI versions this FMU is packaged for.
-#[derive(Clone, Copy, PartialEq)]
-pub enum Fmi {
-    V2,
-    V3,
+pub use fmu_description::paths::Fmi;
+
+/// Path of the FMI 2.0 FMU this task writes.
+pub fn fmu_path() -> PathBuf {
+    paths::built_fmu(Fmi::V2)
+}
+
+/// Path of the FMI 3.0 FMU this task writes.
+pub fn fmu3_path() -> PathBuf {
+    paths::built_fmu(Fmi::V3)
 }
 
 /// `cargo xtask fmu [test|memcheck|platforms|demo]`.
@@ -151,8 +145,8 @@ pub fn tests() -> Result<()> {
             "--test",
             "fmu_package",
         ])
-        .env("ISOLATOR_FMU", &fmu)
-        .env("ISOLATOR_FMU3", fmu3_path())
+        .env(Fmi::V2.env_var(), &fmu)
+        .env(Fmi::V3.env_var(), fmu3_path())
         .env("ISOLATOR_PYTHON", &python))
 }
 
