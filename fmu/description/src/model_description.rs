@@ -1,7 +1,7 @@
 //! `modelDescription.xml`, generated from [`VARIABLES`] (never hand-edited), and the guid: a
 //! fingerprint of everything in it, so it changes whenever any variable, unit or capability does.
 
-use crate::variables::{by_name, Causality, Type, Variability, Variable, VARIABLES};
+use crate::variables::{Causality, Type, Variability, Variable, VARIABLES};
 use std::fmt::Write;
 
 /// The model's name (`modelName`, and the FMU's file name).
@@ -39,12 +39,20 @@ pub fn license() -> String {
     )
 }
 
-/// The root element's attributes both versions share: description, author, version, copyright,
-/// license, generationTool and variableNamingConvention.
-fn model_attributes(description: &str) -> String {
+/// What both model descriptions say the model is; each version adds how its interface differs.
+const DESCRIPTION: &str = "Friction shock isolator (Ismail & Ferguson): single-DOF benchmark or two-DOF design with \
+                           Coulomb stick-slip friction, versed-sine base pulse or external base acceleration";
+
+/// The XML declaration and the `<fmiModelDescription ...>` start tag of FMI version `fmi_version`:
+/// its fingerprint attribute `token_attribute` (`guid` or `instantiationToken`) holding the
+/// [`GUID_PLACEHOLDER`], the attributes both versions share (description, author, version,
+/// copyright, license, generationTool, variableNamingConvention), then `more_attributes`.
+fn root_element(fmi_version: &str, token_attribute: &str, description: &str, more_attributes: &str) -> String {
     format!(
-        "description=\"{}\"\n  author=\"{}\" version=\"{}\" copyright=\"{}\"\n  license=\"{}\"\n  \
-         generationTool=\"isolator-fmu {}\" variableNamingConvention=\"flat\"",
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n\
+         <fmiModelDescription fmiVersion=\"{fmi_version}\" modelName=\"{MODEL_NAME}\" {token_attribute}=\"{GUID_PLACEHOLDER}\"\n  \
+         description=\"{}\"\n  author=\"{}\" version=\"{}\" copyright=\"{}\"\n  license=\"{}\"\n  \
+         generationTool=\"isolator-fmu {}\" variableNamingConvention=\"flat\"{more_attributes}>\n",
         esc(description),
         esc(AUTHOR),
         env!("CARGO_PKG_VERSION"),
@@ -181,7 +189,12 @@ fn initial(v: &Variable) -> Option<&'static str> {
 
 /// The variables of the FMI 2.0 interface (the FMI 3.0 one has all of [`VARIABLES`]).
 pub fn fmi2_variables() -> impl Iterator<Item = &'static Variable> {
-    VARIABLES.iter().filter(|v| !v.fmi3_only)
+    fmi2_subset(&VARIABLES)
+}
+
+/// The variables of `table` the FMI 2.0 interface has.
+fn fmi2_subset(table: &[Variable]) -> impl Iterator<Item = &Variable> {
+    table.iter().filter(|v| !v.fmi3_only)
 }
 
 /// Units used by `variables`, in first-use order.
@@ -198,12 +211,16 @@ fn units<'a>(variables: impl Iterator<Item = &'a Variable>) -> Vec<&'static str>
 /// 1-based indices (in ModelVariables) of the outputs and of the initial unknowns
 /// (FMI 2.0 CS: outputs and calculated parameters, all with initial = calculated).
 pub fn model_structure() -> (Vec<usize>, Vec<usize>) {
-    let outputs = fmi2_variables()
+    model_structure_of(&VARIABLES)
+}
+
+fn model_structure_of(table: &[Variable]) -> (Vec<usize>, Vec<usize>) {
+    let outputs = fmi2_subset(table)
         .enumerate()
         .filter(|(_, v)| v.causality == Causality::Output)
         .map(|(i, _)| i + 1)
         .collect();
-    let initial = fmi2_variables()
+    let initial = fmi2_subset(table)
         .enumerate()
         .filter(|(_, v)| matches!(v.causality, Causality::Output | Causality::CalculatedParameter))
         .map(|(i, _)| i + 1)
@@ -234,13 +251,17 @@ const GUID_PLACEHOLDER: &str = "@GUID@";
 
 /// The FMI 2.0 interface's guid (hash of the model description without its guid).
 pub fn guid() -> String {
-    fingerprint(&fmi2_template())
+    fingerprint(&fmi2_template(&VARIABLES))
 }
 
 /// The FMI 2.0 `modelDescription.xml`.
 pub fn fmi2_model_description() -> String {
-    let t = fmi2_template();
-    t.replace(GUID_PLACEHOLDER, &fingerprint(&t))
+    with_fingerprint(fmi2_template(&VARIABLES))
+}
+
+/// `template` with its [`GUID_PLACEHOLDER`] replaced by the template's [`fingerprint`].
+fn with_fingerprint(template: String) -> String {
+    template.replace(GUID_PLACEHOLDER, &fingerprint(&template))
 }
 
 /// `<UnitDefinitions>` of the units `units`.
@@ -279,17 +300,13 @@ fn log_categories_and_experiment() -> String {
     x
 }
 
-fn fmi2_template() -> String {
-    let mut x = String::new();
-    x.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    let _ = writeln!(
-        x,
-        "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"{MODEL_NAME}\" guid=\"{GUID_PLACEHOLDER}\"\n  \
-         {} numberOfEventIndicators=\"0\">",
-        model_attributes(
-            "Friction shock isolator (Ismail & Ferguson): single-DOF benchmark or two-DOF design with \
-             Coulomb stick-slip friction, versed-sine base pulse or external base acceleration, exact stepper"
-        )
+/// The FMI 2.0 model description of the variable table `table`, its guid still a placeholder.
+fn fmi2_template(table: &[Variable]) -> String {
+    let mut x = root_element(
+        "2.0",
+        "guid",
+        &format!("{DESCRIPTION}, exact stepper"),
+        " numberOfEventIndicators=\"0\"",
     );
     let _ = writeln!(
         x,
@@ -298,10 +315,10 @@ fn fmi2_template() -> String {
          canRunAsynchronuously=\"false\" canBeInstantiatedOnlyOncePerProcess=\"false\" canNotUseMemoryManagementFunctions=\"true\"\n    \
          canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"false\"/>"
     );
-    x.push_str(&unit_definitions(&units(fmi2_variables())));
+    x.push_str(&unit_definitions(&units(fmi2_subset(table))));
     x.push_str(&log_categories_and_experiment());
     x.push_str("  <ModelVariables>\n");
-    for (i, v) in fmi2_variables().enumerate() {
+    for (i, v) in fmi2_subset(table).enumerate() {
         let _ = write!(
             x,
             "    <!-- {} --><ScalarVariable name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"",
@@ -340,29 +357,29 @@ fn fmi2_template() -> String {
         x.push_str("    </ScalarVariable>\n");
     }
     x.push_str("  </ModelVariables>\n  <ModelStructure>\n    <Outputs>\n");
-    let (outputs, initial) = model_structure();
-    let index = |name: &str| fmi2_index(name).to_string();
+    let (outputs, initial) = model_structure_of(table);
+    let index = |name: &str| fmi2_index(table, name).to_string();
     for i in outputs {
-        let attrs = output_dependencies(fmi2_variable(i), index);
+        let attrs = output_dependencies(fmi2_variable(table, i), index);
         let _ = writeln!(x, "      <Unknown index=\"{i}\"{attrs}/>");
     }
     x.push_str("    </Outputs>\n    <InitialUnknowns>\n");
     for i in initial {
-        let attrs = initial_dependencies_attribute(fmi2_variable(i), index);
+        let attrs = initial_dependencies_attribute(fmi2_variable(table, i), index);
         let _ = writeln!(x, "      <Unknown index=\"{i}\"{attrs}/>");
     }
     x.push_str("    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>\n");
     x
 }
 
-/// The FMI 2.0 variable with 1-based ModelVariables index `i`.
-fn fmi2_variable(i: usize) -> &'static Variable {
-    fmi2_variables().nth(i - 1).expect("ModelStructure index")
+/// The FMI 2.0 variable of `table` with 1-based ModelVariables index `i`.
+fn fmi2_variable(table: &[Variable], i: usize) -> &Variable {
+    fmi2_subset(table).nth(i - 1).expect("ModelStructure index")
 }
 
-/// 1-based ModelVariables index of the FMI 2.0 variable `name`.
-fn fmi2_index(name: &str) -> usize {
-    1 + fmi2_variables()
+/// 1-based ModelVariables index of the FMI 2.0 variable `name` of `table`.
+fn fmi2_index(table: &[Variable], name: &str) -> usize {
+    1 + fmi2_subset(table)
         .position(|v| v.name == name)
         .unwrap_or_else(|| panic!("no FMI 2.0 variable `{name}`"))
 }
@@ -386,32 +403,28 @@ fn initial_dependencies_attribute(v: &Variable, id: impl Fn(&str) -> String) -> 
 
 /// The FMI 3.0 interface's instantiationToken (hash of the model description without it).
 pub fn instantiation_token() -> String {
-    fingerprint(&fmi3_template())
+    fingerprint(&fmi3_template(&VARIABLES))
 }
 
 /// The FMI 3.0 `modelDescription.xml`: the same variable table (plus `early_return_at_events`
 /// and the independent `time`), Float64 / Int32 / Boolean types, ModelStructure by value reference.
 pub fn fmi3_model_description() -> String {
-    let t = fmi3_template();
-    t.replace(GUID_PLACEHOLDER, &fingerprint(&t))
+    with_fingerprint(fmi3_template(&VARIABLES))
 }
 
 /// Whether fmi3DoStep may return early (it does with earlyReturnAllowed and the parameter
 /// `early_return_at_events`); the FMU has no event mode.
 pub const FMI3_HAS_EVENT_MODE: bool = false;
 
-fn fmi3_template() -> String {
-    let mut x = String::new();
-    x.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    let _ = writeln!(
-        x,
-        "<fmiModelDescription fmiVersion=\"3.0\" modelName=\"{MODEL_NAME}\" instantiationToken=\"{GUID_PLACEHOLDER}\"\n  \
-         {}>",
-        model_attributes(
-            "Friction shock isolator (Ismail & Ferguson): single-DOF benchmark or two-DOF design with \
-             Coulomb stick-slip friction, versed-sine base pulse or external base acceleration (ramped with \
-             der(a_in)), exact stepper; optional early return at stick-slip transitions"
-        )
+/// The FMI 3.0 model description of the variable table `table`, its token still a placeholder.
+fn fmi3_template(table: &[Variable]) -> String {
+    let mut x = root_element(
+        "3.0",
+        "instantiationToken",
+        &format!(
+            "{DESCRIPTION} (ramped with der(a_in)), exact stepper; optional early return at stick-slip transitions"
+        ),
+        "",
     );
     let _ = writeln!(
         x,
@@ -423,7 +436,7 @@ fn fmi3_template() -> String {
          mightReturnEarlyFromDoStep=\"true\" canReturnEarlyAfterIntermediateUpdate=\"false\" hasEventMode=\"{FMI3_HAS_EVENT_MODE}\" \
          providesEvaluateDiscreteStates=\"false\"/>"
     );
-    let units = units(VARIABLES.iter());
+    let units = units(table.iter());
     x.push_str(&unit_definitions(&units));
     // Units through one Float64Type per unit (declaredType): the standard's other way, and
     // the one fmi-rs 0.8 reads (its Float64 variables have no `unit` attribute).
@@ -434,7 +447,7 @@ fn fmi3_template() -> String {
     x.push_str("  </TypeDefinitions>\n");
     x.push_str(&log_categories_and_experiment());
     x.push_str("  <ModelVariables>\n");
-    for v in VARIABLES.iter() {
+    for v in table {
         let (element, attrs) = match v.ty {
             Type::Real => {
                 let unit = if v.unit.is_empty() {
@@ -474,16 +487,18 @@ fn fmi3_template() -> String {
     }
     x.push_str("  </ModelVariables>\n  <ModelStructure>\n");
     let vr = |name: &str| {
-        by_name(name)
+        table
+            .iter()
+            .find(|v| v.name == name)
             .unwrap_or_else(|| panic!("no variable `{name}`"))
             .vr
             .to_string()
     };
-    for v in VARIABLES.iter().filter(|v| v.causality == Causality::Output) {
+    for v in table.iter().filter(|v| v.causality == Causality::Output) {
         let attrs = output_dependencies(v, vr);
         let _ = writeln!(x, "    <Output valueReference=\"{}\"{attrs}/>", v.vr);
     }
-    for v in VARIABLES
+    for v in table
         .iter()
         .filter(|v| matches!(v.causality, Causality::Output | Causality::CalculatedParameter))
     {
@@ -498,16 +513,64 @@ fn fmi3_template() -> String {
 mod tests {
     use super::*;
 
+    use crate::variables::by_name;
+
+    /// A copy of the variable table with the variable `name` changed by `change`.
+    fn table_with(name: &str, change: impl Fn(&mut Variable)) -> Vec<Variable> {
+        let mut table = VARIABLES.to_vec();
+        change(
+            table
+                .iter_mut()
+                .find(|v| v.name == name)
+                .expect("a variable of the table"),
+        );
+        table
+    }
+
     #[test]
-    fn guid_is_embedded_and_stable() {
-        let xml = fmi2_model_description();
-        assert!(xml.contains(&format!("guid=\"{}\"", guid())));
-        assert_eq!(guid(), guid());
-        assert_ne!(fingerprint("a"), fingerprint("b"));
-        let xml3 = fmi3_model_description();
-        assert!(xml3.contains(&format!("instantiationToken=\"{}\"", instantiation_token())));
+    fn guid_and_token_are_fingerprints_of_the_table_content() {
+        // Deterministic from the content: a separate copy of the table gives the same values.
+        let copy = VARIABLES.to_vec();
+        assert_eq!(fingerprint(&fmi2_template(&copy)), guid());
+        assert_eq!(fingerprint(&fmi3_template(&copy)), instantiation_token());
+        // Whatever either interface says about a variable changes both fingerprints.
+        let changed = [
+            table_with("k2", |v| v.start = v.start.map(|s| s * 2.0)),
+            table_with("k2", |v| v.causality = Causality::Input),
+            table_with("F", |v| v.variability = Variability::Fixed),
+            table_with("x1", |v| v.unit = "s"),
+            table_with("x1", |v| v.description = "something else"),
+        ];
+        for table in &changed {
+            assert_ne!(fingerprint(&fmi2_template(table)), guid());
+            assert_ne!(fingerprint(&fmi3_template(table)), instantiation_token());
+        }
+        // A variable only the FMI 3.0 interface has leaves the FMI 2.0 guid as it is.
+        let fmi3_only = table_with("early_return_at_events", |v| v.start = Some(1.0));
+        assert_eq!(fingerprint(&fmi2_template(&fmi3_only)), guid());
+        assert_ne!(fingerprint(&fmi3_template(&fmi3_only)), instantiation_token());
         assert_ne!(guid(), instantiation_token());
-        assert!(!xml.contains("early_return_at_events") && xml3.contains("early_return_at_events"));
+    }
+
+    #[test]
+    fn each_description_carries_its_own_fingerprint_in_place_of_the_placeholder() {
+        for (xml, template, attribute) in [
+            (fmi2_model_description(), fmi2_template(&VARIABLES), "guid"),
+            (
+                fmi3_model_description(),
+                fmi3_template(&VARIABLES),
+                "instantiationToken",
+            ),
+        ] {
+            let tagged = format!("{attribute}=\"{}\"", fingerprint(&template));
+            assert_eq!(xml.matches(&tagged).count(), 1, "{attribute}");
+            assert_eq!(
+                xml.replace(&tagged, &format!("{attribute}=\"{GUID_PLACEHOLDER}\"")),
+                template
+            );
+        }
+        let (xml2, xml3) = (fmi2_model_description(), fmi3_model_description());
+        assert!(!xml2.contains("early_return_at_events") && xml3.contains("early_return_at_events"));
     }
 
     #[test]

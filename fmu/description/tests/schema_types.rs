@@ -1,0 +1,216 @@
+//! Both generated model descriptions, read back with rust-fmi's `fmi-schema` types (strict:
+//! an attribute the standard does not define is an error), say what the variable table says:
+//! every variable's value reference, description, causality, variability, initial, type, start
+//! (and in FMI 3.0 unit, range and derivative), the guid or instantiationToken, and the
+//! outputs' direct dependencies on `a_in`.
+//!
+//! The expected FMI words are spelled out here rather than taken from the generator, so a wrong
+//! mapping there fails.
+
+use fmi_schema::fmi2::{Fmi2ModelDescription, ScalarVariableElement};
+use fmi_schema::fmi3::{Fmi3ModelDescription, Variable as Var3};
+use fmi_schema::traits::FmiModelDescription;
+use fmu_description::model_description::{
+    a_in_feedthrough, fmi2_model_description, fmi2_variables, fmi3_model_description, guid, instantiation_token,
+    MODEL_IDENTIFIER, MODEL_NAME,
+};
+use fmu_description::variables::{Causality, Type, Variability, Variable, VARIABLES};
+
+fn causality(v: &Variable) -> &'static str {
+    match v.causality {
+        Causality::Parameter => "parameter",
+        Causality::CalculatedParameter => "calculatedParameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+        Causality::Independent => "independent",
+    }
+}
+
+fn variability(v: &Variable) -> &'static str {
+    match v.variability {
+        Variability::Fixed => "fixed",
+        Variability::Tunable => "tunable",
+        Variability::Discrete => "discrete",
+        Variability::Continuous => "continuous",
+    }
+}
+
+/// What the standard asks of `initial` for each causality in co-simulation.
+fn initial(v: &Variable) -> Option<&'static str> {
+    match v.causality {
+        Causality::Parameter => Some("exact"),
+        Causality::CalculatedParameter | Causality::Output => Some("calculated"),
+        Causality::Input | Causality::Independent => None,
+    }
+}
+
+/// (min, max) of an option list.
+fn range(items: &[(i32, &str, &str)]) -> (i32, i32) {
+    let values = items.iter().map(|i| i.0);
+    (values.clone().min().unwrap(), values.max().unwrap())
+}
+
+#[test]
+fn the_fmi2_description_reads_back_as_the_table() {
+    let md = Fmi2ModelDescription::deserialize(&fmi2_model_description()).expect("FMI 2.0 schema types");
+    assert_eq!(md.fmi_version, "2.0");
+    assert_eq!(md.model_name, MODEL_NAME);
+    assert_eq!(md.guid, guid());
+    assert!(md.model_exchange.is_none(), "co-simulation only");
+    let cs = md.co_simulation.as_ref().expect("<CoSimulation>");
+    assert_eq!(cs.model_identifier, MODEL_IDENTIFIER);
+    assert_eq!(
+        (
+            cs.can_get_and_set_fmu_state,
+            cs.can_serialize_fmu_state,
+            cs.can_interpolate_inputs
+        ),
+        (Some(true), Some(true), Some(true))
+    );
+    let table: Vec<&Variable> = fmi2_variables().collect();
+    assert_eq!(md.model_variables.variables.len(), table.len());
+    for (x, v) in md.model_variables.variables.iter().zip(&table) {
+        assert_eq!((x.name.as_str(), x.value_reference), (v.name, v.vr));
+        assert_eq!(x.description.as_deref(), Some(v.description(false)), "{}", v.name);
+        assert_eq!(x.causality.to_string(), causality(v), "{}", v.name);
+        assert_eq!(
+            x.variability.as_ref().map(|x| x.to_string()).as_deref(),
+            Some(variability(v))
+        );
+        assert_eq!(
+            x.initial.as_ref().map(|i| i.to_string()).as_deref(),
+            initial(v),
+            "{}",
+            v.name
+        );
+        match (&x.elem, v.ty) {
+            (ScalarVariableElement::Real(r), Type::Real) => assert_eq!(r.start, v.start, "{}", v.name),
+            (ScalarVariableElement::Integer(i), Type::Integer(_)) => {
+                assert_eq!(i.start, v.start.map(|s| s as i32), "{}", v.name)
+            }
+            (other, ty) => panic!("{}: {other:?} for {ty:?}", v.name),
+        }
+    }
+    // Outputs by 1-based index; `a_in`'s index is where the table has it.
+    let a_in = 1 + table.iter().position(|v| v.name == "a_in").unwrap() as u32;
+    let outputs = &md.model_structure.outputs.unknowns;
+    let expected: Vec<&&Variable> = table.iter().filter(|v| v.causality == Causality::Output).collect();
+    assert_eq!(outputs.len(), expected.len());
+    for (u, v) in outputs.iter().zip(expected) {
+        assert_eq!(table[u.index as usize - 1].name, v.name);
+        let kinds: Vec<String> = u.dependencies_kind.iter().map(|k| k.to_string()).collect();
+        match a_in_feedthrough(v.name) {
+            Some(kind) => assert_eq!(
+                (u.dependencies.as_slice(), kinds),
+                (&[a_in][..], vec![kind.to_string()])
+            ),
+            None => assert!(u.dependencies.is_empty() && kinds.is_empty(), "{}", v.name),
+        }
+    }
+}
+
+#[test]
+fn the_fmi3_description_reads_back_as_the_table() {
+    let md = Fmi3ModelDescription::deserialize(&fmi3_model_description()).expect("FMI 3.0 schema types");
+    assert_eq!(md.fmi_version, "3.0");
+    assert_eq!(md.model_name, MODEL_NAME);
+    assert_eq!(md.instantiation_token, instantiation_token());
+    assert!(
+        md.model_exchange.is_none() && md.scheduled_execution.is_none(),
+        "co-simulation only"
+    );
+    let cs = md.co_simulation.as_ref().expect("<CoSimulation>");
+    assert_eq!(cs.model_identifier, MODEL_IDENTIFIER);
+    assert_eq!(
+        (cs.might_return_early_from_do_step, cs.has_event_mode),
+        (Some(true), Some(false))
+    );
+    let variables = &md.model_variables.variables;
+    assert_eq!(variables.len(), VARIABLES.len());
+    for (x, v) in md.model_variables.iter_abstract().zip(VARIABLES.iter()) {
+        assert_eq!((x.name(), x.value_reference()), (v.name, v.vr));
+        assert_eq!(x.description(), Some(v.description(true)), "{}", v.name);
+        assert_eq!(x.causality().to_string(), causality(v), "{}", v.name);
+        assert_eq!(x.variability().to_string(), variability(v), "{}", v.name);
+    }
+    use fmi_schema::fmi3::{InitializableVariableTrait, TypedVariableTrait};
+    for (x, v) in variables.iter().zip(VARIABLES.iter()) {
+        let init = |i: Option<fmi_schema::fmi3::Initial>| i.map(|i| i.to_string());
+        assert_eq!(
+            match x {
+                Var3::Float64(f) => init(f.initial()),
+                Var3::Int32(i) => init(i.initial()),
+                Var3::Boolean(b) => init(b.initial()),
+                other => panic!("{}: {other:?}", v.name),
+            }
+            .as_deref(),
+            initial(v),
+            "{}",
+            v.name
+        );
+        match (x, v.ty) {
+            (Var3::Float64(f), Type::Real) => {
+                assert_eq!(f.start().map(|s| s.to_vec()), v.start.map(|s| vec![s]), "{}", v.name);
+                let unit = (!v.unit.is_empty()).then_some(v.unit);
+                assert_eq!(f.declared_type(), unit, "{}", v.name);
+                assert_eq!(f.derivative(), v.derivative, "{}", v.name);
+            }
+            (Var3::Int32(i), Type::Integer(items)) => {
+                assert_eq!(
+                    i.start().map(|s| s.to_vec()),
+                    v.start.map(|s| vec![s as i32]),
+                    "{}",
+                    v.name
+                );
+                assert_eq!(
+                    (i.min, i.max),
+                    {
+                        let (a, b) = range(items);
+                        (Some(a), Some(b))
+                    },
+                    "{}",
+                    v.name
+                );
+            }
+            (Var3::Boolean(b), Type::Boolean) => {
+                assert_eq!(
+                    b.start().map(|s| s.to_vec()),
+                    v.start.map(|s| vec![s != 0.0]),
+                    "{}",
+                    v.name
+                )
+            }
+            (other, ty) => panic!("{}: {other:?} for {ty:?}", v.name),
+        }
+    }
+    // Every declaredType is a Float64Type of the unit it is named after.
+    let types = &md
+        .type_definitions
+        .as_ref()
+        .expect("<TypeDefinitions>")
+        .type_definitions;
+    assert!(!types.is_empty());
+    for t in types {
+        match t {
+            fmi_schema::fmi3::TypeDefinition::Float64(t) => assert_eq!(t.unit.as_deref(), Some(t.name.as_str())),
+            other => panic!("{other:?}"),
+        }
+    }
+    let a_in = VARIABLES.iter().find(|v| v.name == "a_in").unwrap().vr;
+    let outputs: Vec<_> = md.model_structure.outputs().collect();
+    let expected: Vec<&Variable> = VARIABLES.iter().filter(|v| v.causality == Causality::Output).collect();
+    assert_eq!(outputs.len(), expected.len());
+    for (u, v) in outputs.iter().zip(expected) {
+        assert_eq!(u.value_reference, v.vr);
+        let deps = u.dependencies.as_ref().map(|d| d.0.clone());
+        let kinds = u
+            .dependencies_kind
+            .as_ref()
+            .map(|k| k.0.iter().map(|k| k.to_string()).collect::<Vec<_>>());
+        match a_in_feedthrough(v.name) {
+            Some(kind) => assert_eq!((deps, kinds), (Some(vec![a_in]), Some(vec![kind.to_string()]))),
+            // Present and empty: depends on no known directly (absent would mean all of them).
+            None => assert_eq!((deps, kinds), (Some(vec![]), None), "{}", v.name),
+        }
+    }
+}
