@@ -4,6 +4,7 @@ use crate::scenario::Scenario;
 use crate::trajectory::Trajectory;
 use anyhow::Result;
 
+mod fmi_common;
 pub mod fmu;
 pub mod fmu3;
 pub mod native;

@@ -128,8 +128,8 @@ pub fn build() -> Result<PathBuf> {
     Ok(path)
 }
 
-/// The FMUs' integration tests (FMI 2.0 and FMI 3.0 C APIs, importers, fmi-rs), against the
-/// FMUs just built.
+/// The FMUs' integration tests (FMI 2.0 and FMI 3.0 C APIs, importers, fmi-rs, the CLI's FMU
+/// backends' log), against the FMUs just built.
 pub fn tests() -> Result<()> {
     let fmu = build()?;
     let python = crate::setup::venv()?;
@@ -147,7 +147,12 @@ pub fn tests() -> Result<()> {
         ])
         .env(Fmi::V2.env_var(), &fmu)
         .env(Fmi::V3.env_var(), fmu3_path())
-        .env("ISOLATOR_PYTHON", &python))
+        .env("ISOLATOR_PYTHON", &python))?;
+    // The CLI's FMU backends print the FMUs' own log (run as the installed command would be).
+    run(cargo()
+        .args(["test", "--release", "-p", "isolator-cli", "--test", "fmu_log"])
+        .env(Fmi::V2.env_var(), &fmu)
+        .env(Fmi::V3.env_var(), fmu3_path()))
 }
 
 /// valgrind memcheck of full instantiate-simulate-free cycles through the packaged binaries
