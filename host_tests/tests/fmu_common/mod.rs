@@ -2,44 +2,31 @@
 //! reference on the same communication grid.
 #![allow(dead_code)]
 
+use fmu_description::paths::{self, Fmi};
 use isolator_core::{Params, Simulator};
 use std::path::PathBuf;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .to_path_buf()
+/// The FMU under test for `fmi`: [`paths::fmu`] ($ISOLATOR_FMU / $ISOLATOR_FMU3, else what
+/// `cargo xtask fmu` writes); fails with the fix when it is missing.
+fn existing_fmu(fmi: Fmi) -> PathBuf {
+    let p = paths::fmu(fmi);
+    assert!(
+        p.exists(),
+        "{} does not exist: run `cargo xtask fmu` first (or set {})",
+        p.display(),
+        fmi.env_var()
+    );
+    p
 }
 
-/// The FMU under test: $ISOLATOR_FMU, else $CARGO_TARGET_DIR (or target)/fmu/FrictionIsolator.fmu
-/// (fails with the fix when missing).
+/// The FMI 2.0 FMU under test.
 pub fn fmu() -> PathBuf {
-    let target = std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| root().join("target"));
-    let p = std::env::var_os("ISOLATOR_FMU")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| target.join("fmu/FrictionIsolator.fmu"));
-    assert!(
-        p.exists(),
-        "{} does not exist: run `cargo xtask fmu` first (or set ISOLATOR_FMU)",
-        p.display()
-    );
-    p
+    existing_fmu(Fmi::V2)
 }
 
-/// The FMI 3.0 FMU under test: $ISOLATOR_FMU3, else FrictionIsolator-fmi3.fmu beside [`fmu`].
+/// The FMI 3.0 FMU under test.
 pub fn fmu3() -> PathBuf {
-    let p = std::env::var_os("ISOLATOR_FMU3")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| fmu().with_file_name("FrictionIsolator-fmi3.fmu"));
-    assert!(
-        p.exists(),
-        "{} does not exist: run `cargo xtask fmu` first (or set ISOLATOR_FMU3)",
-        p.display()
-    );
-    p
+    existing_fmu(Fmi::V3)
 }
 
 /// The shared library inside the FMI 3.0 FMU (binaries/x86_64-linux), extracted to `dir`.
@@ -87,7 +74,7 @@ pub fn native_events(p: &Params, times: &[f64]) -> (Vec<(f64, bool)>, Vec<Vec<f6
 pub fn python() -> PathBuf {
     let p = std::env::var_os("ISOLATOR_PYTHON")
         .map(PathBuf::from)
-        .unwrap_or_else(|| root().join("target/venv/bin/python"));
+        .unwrap_or_else(|| paths::workspace_root().join("target/venv/bin/python"));
     assert!(
         p.exists(),
         "{} does not exist: run `cargo xtask setup` (creates the venv from xtask/requirements.txt)",
