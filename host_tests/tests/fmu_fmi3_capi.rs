@@ -60,26 +60,62 @@ struct Inst {
     log: Box<Log>,
 }
 
-/// Instantiates with `early_return_allowed`; `resource_path` may be None (NULL).
-fn instantiate(name: &str, token: &str, resource_path: Option<&str>, early: bool, log: &Log) -> fmi3Instance {
-    let n = CString::new(name).unwrap();
-    let t = CString::new(token).unwrap();
-    let r = resource_path.map(|r| CString::new(r).unwrap());
-    unsafe {
-        fmi().fmi3InstantiateCoSimulation(
-            n.as_ptr(),
-            t.as_ptr(),
-            r.as_ref().map_or(std::ptr::null(), |r| r.as_ptr()),
-            false,
-            false,
-            false,
-            early,
-            std::ptr::null(),
-            0,
-            log as *const Log as fmi3InstanceEnvironment,
-            Some(logger),
-            None,
-        )
+/// The arguments of fmi3InstantiateCoSimulation these tests vary; the others are always the
+/// same (not visible, no required intermediate variables, no intermediate-update callback).
+struct Instantiation<'a> {
+    name: &'a str,
+    /// None: a NULL instantiationToken.
+    token: Option<String>,
+    /// None: a NULL resource path.
+    resource_path: Option<&'a str>,
+    logging_on: bool,
+    event_mode_used: bool,
+    early_return_allowed: bool,
+    /// The instanceEnvironment the [`logger`] writes to; None: no logger, a NULL environment.
+    log: Option<&'a Log>,
+}
+
+impl<'a> Instantiation<'a> {
+    /// `name` with the FMU's instantiationToken, logging to `log`, every option off.
+    fn new(name: &'a str, log: Option<&'a Log>) -> Self {
+        Instantiation {
+            name,
+            token: Some(instantiation_token()),
+            resource_path: None,
+            logging_on: false,
+            event_mode_used: false,
+            early_return_allowed: false,
+            log,
+        }
+    }
+
+    fn create(&self) -> fmi3Instance {
+        let c_string = |s: &str| CString::new(s).unwrap();
+        let (n, t, r) = (
+            c_string(self.name),
+            self.token.as_deref().map(c_string),
+            self.resource_path.map(c_string),
+        );
+        let ptr = |s: &Option<CString>| s.as_ref().map_or(std::ptr::null(), |s| s.as_ptr());
+        let env = self
+            .log
+            .map_or(std::ptr::null_mut(), |l| l as *const Log as fmi3InstanceEnvironment);
+        unsafe {
+            fmi().fmi3InstantiateCoSimulation(
+                n.as_ptr(),
+                ptr(&t),
+                ptr(&r),
+                false,
+                self.logging_on,
+                self.event_mode_used,
+                self.early_return_allowed,
+                std::ptr::null(),
+                0,
+                env,
+                self.log.map(|_| logger as _),
+                None,
+            )
+        }
     }
 }
 
@@ -89,7 +125,12 @@ impl Inst {
     }
     fn with_resources(name: &str, resources: Option<&str>, early: bool) -> Inst {
         let log = Box::new(Mutex::new(vec![]));
-        let c = instantiate(name, &instantiation_token(), resources, early, &log);
+        let c = Instantiation {
+            resource_path: resources,
+            early_return_allowed: early,
+            ..Instantiation::new(name, Some(&log))
+        }
+        .create();
         assert!(!c.is_null(), "instantiate {name}: {:?}", log.lock().unwrap());
         Inst { c, log }
     }
@@ -229,49 +270,37 @@ fn instantiate_checks_token_and_options_and_accepts_null_resources_and_logger() 
     let log: Log = Mutex::new(vec![]);
     let take = || std::mem::take(&mut *log.lock().unwrap());
     let bad = "{00000000-0000-0000-0000-000000000000}";
-    assert!(instantiate("checks", bad, None, false, &log).is_null());
+    let checks = || Instantiation::new("checks", Some(&log));
+    assert!(Instantiation {
+        token: Some(bad.into()),
+        ..checks()
+    }
+    .create()
+    .is_null());
     assert!(
         take().iter().any(|l| l.contains("does not match")),
         "token mismatch logged to the environment"
     );
-    assert!(instantiate("", &instantiation_token(), None, false, &log).is_null());
+    assert!(Instantiation::new("", Some(&log)).create().is_null());
     assert!(take().iter().any(|l| l.contains("instanceName")));
     let n = CString::new("checks").unwrap();
     let t = CString::new(instantiation_token()).unwrap();
     let env = &log as *const Log as fmi3InstanceEnvironment;
     unsafe {
         let f = fmi();
-        let c = f.fmi3InstantiateCoSimulation(
-            n.as_ptr(),
-            std::ptr::null(),
-            std::ptr::null(),
-            false,
-            false,
-            false,
-            false,
-            std::ptr::null(),
-            0,
-            env,
-            Some(logger),
-            None,
-        );
-        assert!(c.is_null());
+        assert!(Instantiation {
+            token: None,
+            ..checks()
+        }
+        .create()
+        .is_null());
         assert!(take().iter().any(|l| l.contains("instantiationToken is NULL")));
-        let c = f.fmi3InstantiateCoSimulation(
-            n.as_ptr(),
-            t.as_ptr(),
-            std::ptr::null(),
-            false,
-            false,
-            true,
-            false,
-            std::ptr::null(),
-            0,
-            env,
-            Some(logger),
-            None,
-        );
-        assert!(c.is_null());
+        assert!(Instantiation {
+            event_mode_used: true,
+            ..checks()
+        }
+        .create()
+        .is_null());
         assert!(take().iter().any(|l| l.contains("eventModeUsed")));
         let me = f.fmi3InstantiateModelExchange(
             n.as_ptr(),
@@ -299,20 +328,11 @@ fn instantiate_checks_token_and_options_and_accepts_null_resources_and_logger() 
         assert!(se.is_null());
         assert!(take().iter().any(|l| l.contains("ScheduledExecution")));
         // No logger at all: works, and misuse is still an error.
-        let quiet = f.fmi3InstantiateCoSimulation(
-            n.as_ptr(),
-            t.as_ptr(),
-            std::ptr::null(),
-            false,
-            true,
-            false,
-            false,
-            std::ptr::null(),
-            0,
-            std::ptr::null_mut(),
-            None,
-            None,
-        );
+        let quiet = Instantiation {
+            logging_on: true,
+            ..Instantiation::new("checks", None)
+        }
+        .create();
         assert!(!quiet.is_null());
         assert_eq!(f.fmi3ExitInitializationMode(quiet), ERR);
         f.fmi3FreeInstance(quiet);
