@@ -13,9 +13,15 @@ use isolator_core::{Params, Simulator, OUTPUTS};
 use std::ffi::CString;
 use std::hint::black_box;
 
+/// The friction force of every benched instance, native and FMU alike (N).
+const F: f64 = 0.5;
+
+/// Communication steps before the measured ones: past the pulse, into the free vibration.
+const WARM_UP_STEPS: usize = 1200;
+
 fn params() -> Params {
     let mut p = Params::default();
-    p.set("F", 0.5).unwrap();
+    p.set("F", F).unwrap();
     p
 }
 
@@ -30,7 +36,7 @@ fn native(c: &mut Criterion) {
         b.iter_batched_ref(
             || {
                 let mut sim = Simulator::<f64>::new(&params(), h).unwrap();
-                for _ in 0..1200 {
+                for _ in 0..WARM_UP_STEPS {
                     sim.advance(h, 0.0, 0.0).unwrap();
                 }
                 sim
@@ -82,13 +88,10 @@ fn instance(h: f64) -> Instance {
         );
         assert!(!c.is_null());
         assert_eq!(fmu::fmi2EnterInitializationMode(c), fmi2Status_fmi2OK);
-        assert_eq!(
-            fmu::fmi2SetReal(c, &by_name("F").unwrap().vr, 1, &0.5),
-            fmi2Status_fmi2OK
-        );
+        assert_eq!(fmu::fmi2SetReal(c, &by_name("F").unwrap().vr, 1, &F), fmi2Status_fmi2OK);
         assert_eq!(fmu::fmi2ExitInitializationMode(c), fmi2Status_fmi2OK);
         let mut t = 0.0;
-        for _ in 0..1200 {
+        for _ in 0..WARM_UP_STEPS {
             assert_eq!(fmu::fmi2DoStep(c, t, h, 1), fmi2Status_fmi2OK);
             t += h;
         }
@@ -149,11 +152,11 @@ fn instance3(h: f64) -> Instance3 {
         );
         assert!(!c.is_null());
         assert_eq!(f3::fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0), ok);
-        assert_eq!(f3::fmi3SetFloat64(c, &by_name("F").unwrap().vr, 1, &0.5, 1), ok);
+        assert_eq!(f3::fmi3SetFloat64(c, &by_name("F").unwrap().vr, 1, &F, 1), ok);
         assert_eq!(f3::fmi3ExitInitializationMode(c), ok);
         let mut t = 0.0;
         let (mut a, mut b, mut e, mut l) = (false, false, false, 0.0);
-        for _ in 0..1200 {
+        for _ in 0..WARM_UP_STEPS {
             assert_eq!(f3::fmi3DoStep(c, t, h, true, &mut a, &mut b, &mut e, &mut l), ok);
             t += h;
         }

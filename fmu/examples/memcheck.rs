@@ -11,6 +11,13 @@ use fmi_sys::fmi2::*;
 use friction_isolator::model_description::guid;
 use std::ffi::CString;
 
+/// The value reference of the variable `name` (the FMU's own table, as its XML declares it).
+fn vr(name: &str) -> u32 {
+    friction_isolator::variables::by_name(name)
+        .unwrap_or_else(|| panic!("no variable `{name}`"))
+        .vr
+}
+
 fn main() {
     let path = std::env::args()
         .nth(1)
@@ -41,10 +48,10 @@ fn main() {
             assert!(!c.is_null());
             assert_eq!(fmi.fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, 10.0), fmi2Status_fmi2OK);
             assert_eq!(fmi.fmi2EnterInitializationMode(c), fmi2Status_fmi2OK);
-            let (vr_f, vr_k2) = (7u32, 4u32);
+            let (vr_f, vr_k2) = (vr("F"), vr("k2"));
             assert_eq!(fmi.fmi2SetReal(c, &vr_k2, 1, &2.5), fmi2Status_fmi2OK);
             assert_eq!(fmi.fmi2ExitInitializationMode(c), fmi2Status_fmi2OK);
-            let vr_peak = friction_isolator::variables::by_name("peak_x1").unwrap().vr;
+            let vr_peak = vr("peak_x1");
             let mut state: fmi2FMUstate = std::ptr::null_mut();
             for k in 0..1000 {
                 let t = k as f64 * 0.01;
@@ -108,7 +115,6 @@ fn fmi3(path: &str) {
     use fmi_sys::fmi3::*;
     const OK: fmi3Status = fmi3Status_fmi3OK;
     const ERR: fmi3Status = fmi3Status_fmi3Error;
-    let vr = |n: &str| friction_isolator::variables::by_name(n).unwrap().vr;
     let mut messages = 0usize;
     let mut events = 0usize;
     // SAFETY: the library is our FMU; every call follows the FMI 3.0 calling sequence.
