@@ -8,6 +8,7 @@
 mod fmu_common;
 
 use fmu_common::*;
+use fmu_description::paths::Fmi;
 use isolator_core::{Excitation, Params};
 use std::process::Command;
 
@@ -279,10 +280,12 @@ fn fmi_rs_parses_and_steps_the_fmu() {
 fn cli_fmu_backend_writes_what_native_writes() {
     use isolator_cli::backend::create;
     use isolator_cli::scenario::Scenario;
-    std::env::set_var("ISOLATOR_FMU", fmu());
+    std::env::set_var(Fmi::V2.env_var(), fmu());
     let input = std::env::temp_dir().join(format!("fmu_cli_input_{}.csv", std::process::id()));
     std::fs::write(&input, "time,a_in\n0,0\n1,3\n2,-1\n3,0\n").unwrap();
-    let cases: Vec<(Vec<String>, Option<f64>, Option<f64>, Option<&std::path::Path>)> = vec![
+    /// `--set`s, stop time, output interval, input CSV.
+    type Case<'a> = (Vec<String>, Option<f64>, Option<f64>, Option<&'a std::path::Path>);
+    let cases: Vec<Case> = vec![
         (vec!["F=3.1".into()], None, None, None),
         (vec!["configuration=1".into(), "F=4".into()], None, None, None),
         (vec!["excitation=0".into()], Some(4.0), Some(0.5), Some(input.as_path())),
@@ -522,7 +525,7 @@ fn fmi_rs_validates_and_steps_the_fmi3_fmu_with_early_return() {
 fn cli_fmu3_backend_writes_what_native_writes() {
     use isolator_cli::backend::create;
     use isolator_cli::scenario::Scenario;
-    std::env::set_var("ISOLATOR_FMU3", fmu3());
+    std::env::set_var(Fmi::V3.env_var(), fmu3());
     let input = std::env::temp_dir().join(format!("fmu3_cli_input_{}.csv", std::process::id()));
     std::fs::write(&input, "time,a_in\n0,0\n1,3\n2,-1\n3,0\n").unwrap();
     let to_vec =
