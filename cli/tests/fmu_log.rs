@@ -37,24 +37,21 @@ fn fmu_line<'a>(stderr: &'a str, fmu_prefix: &str) -> &'a str {
     }
 }
 
+/// `backend` fails on the too-stiff law and stderr has the FMU's line about `smoothing` from
+/// `function`, before the CLI's error.
+fn assert_the_fmus_reason_is_printed(backend: &str, fmu_prefix: &str, function: &str) {
+    let (ok, stderr) = simulate_too_stiff(backend);
+    assert!(!ok, "{stderr}");
+    let line = fmu_line(&stderr, fmu_prefix);
+    assert!(line.contains(function) && line.contains("smoothing"), "{line}");
+}
+
 #[test]
 fn fmi2_backend_prints_the_fmus_error_message() {
-    let (ok, stderr) = simulate_too_stiff("fmu");
-    assert!(!ok, "{stderr}");
-    let line = fmu_line(&stderr, "fmu [ERROR]");
-    assert!(
-        line.contains("fmi2ExitInitializationMode") && line.contains("smoothing"),
-        "{line}"
-    );
+    assert_the_fmus_reason_is_printed("fmu", "fmu [ERROR]", "fmi2ExitInitializationMode");
 }
 
 #[test]
 fn fmi3_backend_prints_the_fmus_error_message() {
-    let (ok, stderr) = simulate_too_stiff("fmu3");
-    assert!(!ok, "{stderr}");
-    let line = fmu_line(&stderr, "fmu3 [");
-    assert!(
-        line.contains("fmi3ExitInitializationMode") && line.contains("smoothing"),
-        "{line}"
-    );
+    assert_the_fmus_reason_is_printed("fmu3", "fmu3 [", "fmi3ExitInitializationMode");
 }

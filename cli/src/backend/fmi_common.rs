@@ -42,72 +42,53 @@ pub struct ModelDescription {
     variables: Vec<Declared>,
 }
 
+/// The `<CoSimulation>` element, which this program needs (it only co-simulates).
+fn co_simulation<T>(element: Option<T>) -> Result<T> {
+    element.ok_or_else(|| anyhow!("the FMU's modelDescription.xml has no <CoSimulation>"))
+}
+
 impl ModelDescription {
     /// Reads an FMI 2.0 model description.
     pub fn fmi2(xml: &str) -> Result<Self> {
         use fmi_schema::fmi2::{Fmi2ModelDescription, ScalarVariableElement as E};
         let md = Fmi2ModelDescription::deserialize(xml).context("the FMI 2.0 modelDescription.xml")?;
-        let cs = md
-            .co_simulation
-            .ok_or_else(|| anyhow!("the FMU's modelDescription.xml has no <CoSimulation>"))?;
-        let variables = md
-            .model_variables
-            .variables
-            .into_iter()
-            .map(|v| Declared {
-                ty: match v.elem {
-                    E::Real(_) => ValueType::Float,
-                    E::Integer(_) => ValueType::Integer,
-                    E::Boolean(_) => ValueType::Boolean,
-                    _ => ValueType::Other,
-                },
-                name: v.name,
-                value_reference: v.value_reference,
-            })
-            .collect();
+        let variables = md.model_variables.variables.into_iter().map(|v| Declared {
+            ty: match v.elem {
+                E::Real(_) => ValueType::Float,
+                E::Integer(_) => ValueType::Integer,
+                E::Boolean(_) => ValueType::Boolean,
+                _ => ValueType::Other,
+            },
+            name: v.name,
+            value_reference: v.value_reference,
+        });
         Ok(ModelDescription {
             token: md.guid,
-            model_identifier: cs.model_identifier,
-            variables,
+            model_identifier: co_simulation(md.co_simulation)?.model_identifier,
+            variables: variables.collect(),
         })
     }
 
     /// Reads an FMI 3.0 model description.
     pub fn fmi3(xml: &str) -> Result<Self> {
-        use fmi_schema::fmi3::{AbstractVariableTrait, Fmi3ModelDescription, Variable as V};
+        use fmi_schema::fmi3::{Fmi3ModelDescription, Variable as V};
         let md = Fmi3ModelDescription::deserialize(xml).context("the FMI 3.0 modelDescription.xml")?;
-        let cs = md
-            .co_simulation
-            .ok_or_else(|| anyhow!("the FMU's modelDescription.xml has no <CoSimulation>"))?;
-        let variables = md
-            .model_variables
-            .variables
-            .iter()
-            .map(|v| {
-                let ty = match v {
-                    V::Float64(_) => ValueType::Float,
-                    V::Int32(_) => ValueType::Integer,
-                    V::Boolean(_) => ValueType::Boolean,
-                    _ => ValueType::Other,
-                };
-                let v: &dyn AbstractVariableTrait = match v {
-                    V::Float64(f) => f,
-                    V::Int32(i) => i,
-                    V::Boolean(b) => b,
-                    _ => return None,
-                };
-                Some(Declared {
-                    name: v.name().to_owned(),
-                    value_reference: v.value_reference(),
-                    ty,
-                })
-            })
-            .collect::<Option<Vec<_>>>()
-            .ok_or_else(|| anyhow!("the FMU declares a variable of a type this program does not read"))?;
+        let all = &md.model_variables;
+        // iter_abstract() yields the same variables in the same order, as their common attributes.
+        let variables = all.variables.iter().zip(all.iter_abstract()).map(|(v, a)| Declared {
+            ty: match v {
+                V::Float64(_) => ValueType::Float,
+                V::Int32(_) => ValueType::Integer,
+                V::Boolean(_) => ValueType::Boolean,
+                _ => ValueType::Other,
+            },
+            name: a.name().to_owned(),
+            value_reference: a.value_reference(),
+        });
         Ok(ModelDescription {
+            variables: variables.collect(),
             token: md.instantiation_token,
-            model_identifier: cs.model_identifier,
-            variables,
+            model_identifier: co_simulation(md.co_simulation)?.model_identifier,
         })
     }
 

@@ -159,7 +159,8 @@ pub fn esc(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-fn causality(v: &Variable) -> &'static str {
+/// `causality` of `v` as the model descriptions write it.
+pub fn causality(v: &Variable) -> &'static str {
     match v.causality {
         Causality::Parameter => "parameter",
         Causality::CalculatedParameter => "calculatedParameter",
@@ -169,7 +170,8 @@ fn causality(v: &Variable) -> &'static str {
     }
 }
 
-fn variability(v: &Variable) -> &'static str {
+/// `variability` of `v` as the model descriptions write it.
+pub fn variability(v: &Variable) -> &'static str {
     match v.variability {
         Variability::Fixed => "fixed",
         Variability::Tunable => "tunable",
@@ -179,7 +181,7 @@ fn variability(v: &Variable) -> &'static str {
 }
 
 /// `initial` as the standard requires it for each causality (None: no attribute, inputs).
-fn initial(v: &Variable) -> Option<&'static str> {
+pub fn initial(v: &Variable) -> Option<&'static str> {
     match v.causality {
         Causality::Parameter => Some("exact"),
         Causality::CalculatedParameter | Causality::Output => Some("calculated"),

@@ -4,44 +4,36 @@
 //! (and in FMI 3.0 unit, range and derivative), the guid or instantiationToken, and the
 //! outputs' direct dependencies on `a_in`.
 //!
-//! The expected FMI words are spelled out here rather than taken from the generator, so a wrong
-//! mapping there fails.
+//! fmi-schema parses every causality, variability and initial word into its enums, so a word
+//! the standard does not define fails; which word each variable gets is spot-checked by name.
 
 use fmi_schema::fmi2::{Fmi2ModelDescription, ScalarVariableElement};
 use fmi_schema::fmi3::{Fmi3ModelDescription, Variable as Var3};
 use fmi_schema::traits::FmiModelDescription;
 use fmu_description::model_description::{
-    a_in_feedthrough, fmi2_model_description, fmi2_variables, fmi3_model_description, guid, instantiation_token,
-    MODEL_IDENTIFIER, MODEL_NAME,
+    a_in_feedthrough, causality, fmi2_model_description, fmi2_variables, fmi3_model_description, guid, initial,
+    instantiation_token, variability, MODEL_IDENTIFIER, MODEL_NAME,
 };
-use fmu_description::variables::{Causality, Type, Variability, Variable, VARIABLES};
+use fmu_description::variables::{Causality, Type, Variable, VARIABLES};
 
-fn causality(v: &Variable) -> &'static str {
-    match v.causality {
-        Causality::Parameter => "parameter",
-        Causality::CalculatedParameter => "calculatedParameter",
-        Causality::Input => "input",
-        Causality::Output => "output",
-        Causality::Independent => "independent",
-    }
-}
-
-fn variability(v: &Variable) -> &'static str {
-    match v.variability {
-        Variability::Fixed => "fixed",
-        Variability::Tunable => "tunable",
-        Variability::Discrete => "discrete",
-        Variability::Continuous => "continuous",
-    }
-}
-
-/// What the standard asks of `initial` for each causality in co-simulation.
-fn initial(v: &Variable) -> Option<&'static str> {
-    match v.causality {
-        Causality::Parameter => Some("exact"),
-        Causality::CalculatedParameter | Causality::Output => Some("calculated"),
-        Causality::Input | Causality::Independent => None,
-    }
+/// What the FMI words mean for a few variables, spelt out here so that a mapping that writes
+/// a valid but wrong word fails (fmi-schema refuses any word the standard does not define).
+#[test]
+fn the_fmi_words_are_the_ones_the_standard_asks_for() {
+    let words = |name: &str| {
+        let v = VARIABLES.iter().find(|v| v.name == name).unwrap();
+        (causality(v), variability(v), initial(v))
+    };
+    assert_eq!(words("k2"), ("parameter", "fixed", Some("exact")));
+    assert_eq!(words("F"), ("parameter", "tunable", Some("exact")));
+    assert_eq!(
+        words("first_natural_period"),
+        ("calculatedParameter", "fixed", Some("calculated"))
+    );
+    assert_eq!(words("a_in"), ("input", "continuous", None));
+    assert_eq!(words("x1"), ("output", "continuous", Some("calculated")));
+    assert_eq!(words("events"), ("output", "discrete", Some("calculated")));
+    assert_eq!(words("time"), ("independent", "continuous", None));
 }
 
 /// (min, max) of an option list.
