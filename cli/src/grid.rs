@@ -1,9 +1,9 @@
 //! Parameter grids: `--sweep NAME=START:STOP:STEP` or `--sweep NAME=v1,v2,...` axes, their
 //! cartesian product in row-major order (the first axis varies slowest) and `--shard I/N`.
 
-use crate::scenario::apply_sets;
+use crate::scenario::{apply_sets, param_by_name, parse_value};
 use anyhow::{anyhow, bail, Context, Result};
-use isolator_core::{param_index, ParamKind, Params, PARAMETERS};
+use isolator_core::{Params, PARAMETERS};
 
 /// Largest number of points a grid may have.
 pub const MAX_POINTS: usize = 100_000_000;
@@ -23,18 +23,26 @@ fn tidy(v: f64) -> f64 {
     format!("{v:.11e}").parse().unwrap_or(v)
 }
 
+/// Number of values of the range `start:stop:step` (`stop` included when it is on the grid,
+/// to 1e-12 relative), as f64 so that a huge count can be refused before it is allocated.
+fn range_len(start: f64, stop: f64, step: f64) -> f64 {
+    ((stop - start) / step * (1.0 + 1e-12) + 1e-9).floor() + 1.0
+}
+
+/// The values start, start + step, … up to stop (inclusive when on the grid), each tidied to
+/// 12 significant digits: what `--sweep NAME=START:STOP:STEP` sweeps. Needs step > 0 and
+/// start <= stop.
+pub fn range(start: f64, stop: f64, step: f64) -> Vec<f64> {
+    let n = range_len(start, stop, step) as usize;
+    (0..n).map(|i| tidy(start + i as f64 * step)).collect()
+}
+
+/// One finite value of parameter `param` from a `--sweep` spec (`what`: START, STOP, STEP or
+/// value, for the message).
 fn number(param: usize, s: &str, what: &str, spec: &str) -> Result<f64> {
-    let s = s.trim();
-    if let ParamKind::Enumeration(opts) = PARAMETERS[param].kind {
-        if let Some((v, _, _)) = opts.iter().find(|(_, n, _)| n.eq_ignore_ascii_case(s)) {
-            return Ok(*v as f64);
-        }
-    }
-    let v: f64 = s
-        .parse()
-        .map_err(|_| anyhow!("--sweep {spec}: {what} `{s}` is not a number"))?;
+    let v = parse_value(param, s).map_err(|e| anyhow!("--sweep {spec}: {what} {e}"))?;
     if !v.is_finite() {
-        bail!("--sweep {spec}: {what} `{s}` is not finite");
+        bail!("--sweep {spec}: {what} `{}` is not finite", s.trim());
     }
     Ok(v)
 }
@@ -46,13 +54,7 @@ pub fn parse_axis(spec: &str) -> Result<Axis> {
         .split_once('=')
         .ok_or_else(|| anyhow!("--sweep `{spec}`: expected NAME=START:STOP:STEP or NAME=v1,v2,..."))?;
     let name = name.trim();
-    let index = param_index(name).ok_or_else(|| {
-        let known: Vec<&str> = PARAMETERS.iter().map(|p| p.name).collect();
-        anyhow!(
-            "--sweep {spec}: unknown parameter `{name}`; known parameters: {}",
-            known.join(", ")
-        )
-    })?;
+    let index = param_by_name(name, &format!("--sweep {spec}"))?;
     let rest = rest.trim();
     let values = if rest.contains(':') {
         let parts: Vec<&str> = rest.split(':').collect();
@@ -68,11 +70,11 @@ pub fn parse_axis(spec: &str) -> Result<Axis> {
         if stop < start {
             bail!("--sweep {spec}: bad range, STOP {stop} is below START {start}");
         }
-        let n = ((stop - start) / step * (1.0 + 1e-12) + 1e-9).floor() + 1.0;
+        let n = range_len(start, stop, step);
         if n > MAX_POINTS as f64 {
             bail!("--sweep {spec}: the range has {n} points, more than {MAX_POINTS}");
         }
-        (0..n as usize).map(|i| tidy(start + i as f64 * step)).collect()
+        range(start, stop, step)
     } else {
         rest.split(',')
             .map(|s| number(index, s, "value", spec))
@@ -167,6 +169,21 @@ impl Grid {
         }
     }
 
+    /// The grid of one axis, parameter `index` (into [`PARAMETERS`]) taking `values` in
+    /// order, around `base` (no `--set` words: the base is given whole). The values are used
+    /// as they are (not checked: each point is checked when it runs, by [`Grid::params`]).
+    pub fn single_axis(base: &Params, index: usize, values: Vec<f64>) -> Grid {
+        Grid {
+            sets: vec![],
+            base: *base,
+            axes: vec![Axis {
+                name: PARAMETERS[index].name.to_string(),
+                index,
+                values,
+            }],
+        }
+    }
+
     /// Number of points.
     pub fn len(&self) -> usize {
         self.axes.iter().map(|a| a.values.len()).product()
@@ -192,10 +209,9 @@ impl Grid {
         let mut p = self.base;
         let v = self.point(k);
         for (a, x) in self.axes.iter().zip(&v) {
-            p.set_index(a.index, *x).map_err(|e| anyhow!("{e}"))?;
+            p.set_index(a.index, *x)?;
         }
         p.validate()
-            .map_err(|e| anyhow!("{e}"))
             .with_context(|| format!("grid point {k} ({})", self.describe_point(k)))?;
         Ok(p)
     }

@@ -103,7 +103,11 @@ impl RunMetrics {
 
 /// The duration of a run, s: `stop_time`, or the pulse length T_p.
 pub fn run_duration(params: &Params, stop_time: Option<f64>) -> Result<f64> {
-    let t = stop_time.unwrap_or_else(|| params.effective_pulse_duration());
+    check_stop_time(stop_time.unwrap_or_else(|| params.effective_pulse_duration()))
+}
+
+/// `t` if it can end a run (a finite number of seconds > 0); the error names `--stop-time`.
+pub fn check_stop_time(t: f64) -> Result<f64> {
     if !(t.is_finite() && t > 0.0) {
         bail!("--stop-time must be a finite number of seconds > 0 (got {t})");
     }

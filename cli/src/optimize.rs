@@ -12,7 +12,7 @@
 
 use crate::grid::Grid;
 use crate::metrics::{self, is_displacement, RunMetrics};
-use crate::scenario::apply_sets;
+use crate::scenario::{apply_sets, param_by_name};
 use crate::sweep::{check_backend, progress, run_points};
 use anyhow::{anyhow, bail, Result};
 use isolator_core::{param_index, Params, PARAMETERS};
@@ -67,13 +67,7 @@ pub fn parse_over(s: &str) -> Result<(String, usize, f64, f64)> {
         .split_once('=')
         .ok_or_else(|| anyhow!("--over `{s}`: expected NAME=LO:HI, for example --over F=0:10"))?;
     let name = name.trim();
-    let i = param_index(name).ok_or_else(|| {
-        let known: Vec<&str> = PARAMETERS.iter().map(|p| p.name).collect();
-        anyhow!(
-            "--over {s}: unknown parameter `{name}`; known parameters: {}",
-            known.join(", ")
-        )
-    })?;
+    let i = param_by_name(name, &format!("--over {s}"))?;
     let (lo, hi) = range
         .split_once(':')
         .ok_or_else(|| anyhow!("--over {s}: bad range, expected LO:HI"))?;
@@ -138,9 +132,7 @@ pub fn minimize(
     let xs: Vec<f64> = (0..scan)
         .map(|i| if i + 1 == scan { hi } else { lo + i as f64 * step })
         .collect();
-    let mut grid = Grid::new(&[], &[format!("{name}={lo}")])?;
-    grid.base = *base;
-    grid.axes[0].values = xs.clone();
+    let grid = Grid::single_axis(base, index, xs.clone());
     let pb = progress(scan, "scan");
     let ms = run_points(&grid, 0, scan, stop_time, &pb)?;
     pb.finish_and_clear();
@@ -241,11 +233,7 @@ pub fn optimize(a: &OptimizeArgs) -> Result<String> {
     let (name, _, lo, hi) = parse_over(&a.over)?;
     let mut base = Params::default();
     apply_sets(&mut base, &a.sets)?;
-    if let Some(t) = a.stop_time {
-        if !(t.is_finite() && t > 0.0) {
-            bail!("--stop-time must be a finite number of seconds > 0 (got {t})");
-        }
-    }
+    a.stop_time.map(metrics::check_stop_time).transpose()?;
     let o = minimize(&base, &name, lo, hi, &a.minimize, a.scan, a.tol, a.stop_time)?;
     let unit = metrics::METRICS[metrics::metric_index(&a.minimize).expect("checked")].unit;
     let punit = PARAMETERS[param_index(&name).expect("checked")].unit;

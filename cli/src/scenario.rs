@@ -108,22 +108,30 @@ pub fn apply_sets(params: &mut Params, sets: &[String]) -> Result<()> {
         let (name, value) = s
             .split_once('=')
             .ok_or_else(|| anyhow!("--set `{s}`: expected NAME=VALUE, for example --set F=3.1"))?;
-        let (name, value) = (name.trim(), value.trim());
-        let i = param_index(name).ok_or_else(|| {
-            let known: Vec<&str> = PARAMETERS.iter().map(|p| p.name).collect();
-            anyhow!(
-                "--set {s}: unknown parameter `{name}`; known parameters: {}",
-                known.join(", ")
-            )
-        })?;
+        let i = param_by_name(name.trim(), &format!("--set {s}"))?;
         let v = parse_value(i, value).with_context(|| format!("--set {s}"))?;
         params.set_index(i, v).map_err(|e| anyhow!("--set {s}: {e}"))?;
     }
     Ok(())
 }
 
-/// A number, or for an enumeration also its option name (`--set friction_law=Erf`).
-fn parse_value(i: usize, value: &str) -> Result<f64> {
+/// The index into [`PARAMETERS`] of the parameter `name`; the error names the `option` it came
+/// from (e.g. `--set F=3.1`) and lists the known names.
+pub fn param_by_name(name: &str, option: &str) -> Result<usize> {
+    param_index(name).ok_or_else(|| {
+        let known: Vec<&str> = PARAMETERS.iter().map(|p| p.name).collect();
+        anyhow!(
+            "{option}: unknown parameter `{name}`; known parameters: {}",
+            known.join(", ")
+        )
+    })
+}
+
+/// The value of parameter `i` written as a number, or for an enumeration also as its option
+/// name (`--set friction_law=Erf`); surrounding blanks are ignored. Not checked for range or
+/// finiteness (the callers do, each with its own message).
+pub fn parse_value(i: usize, value: &str) -> Result<f64> {
+    let value = value.trim();
     if let ParamKind::Enumeration(opts) = PARAMETERS[i].kind {
         if let Some((v, _, _)) = opts.iter().find(|(_, n, _)| n.eq_ignore_ascii_case(value)) {
             return Ok(*v as f64);
@@ -143,16 +151,10 @@ impl Scenario {
     ) -> Result<Self> {
         let mut params = Params::default();
         apply_sets(&mut params, sets)?;
-        params.validate().map_err(|e| anyhow!("{e}"))?;
-        match (params.excitation, input) {
-            (Excitation::External, None) => {
-                bail!("excitation = 0 (external base acceleration) needs --input PATH.csv with columns time,a_in")
-            }
-            (Excitation::VersedSine, Some(_)) => {
-                bail!("--input was given but excitation = 1 (internal pulse) ignores it; add --set excitation=0")
-            }
-            _ => {}
-        }
+        params.validate()?;
+        // The same rule `check` applies, asked first so that a misplaced --input is named
+        // before its file is read and a missing one before the stop time is asked for.
+        Self::check_input(params.excitation, input.is_some())?;
         let input = input.map(InputSignal::read_csv).transpose()?;
         let stop_time = match (stop_time, params.excitation) {
             (Some(t), _) => t,
@@ -188,11 +190,16 @@ impl Scenario {
         if self.stop_time / self.output_interval > 1e8 {
             bail!("--stop-time / --output-interval gives more than 1e8 rows; choose a larger interval");
         }
-        match (self.params.excitation, &self.input) {
-            (Excitation::External, None) => {
+        Self::check_input(self.params.excitation, self.input.is_some())
+    }
+
+    /// External excitation needs an input signal; the internal pulse refuses one.
+    fn check_input(excitation: Excitation, has_input: bool) -> Result<()> {
+        match (excitation, has_input) {
+            (Excitation::External, false) => {
                 bail!("excitation = 0 (external base acceleration) needs --input PATH.csv with columns time,a_in")
             }
-            (Excitation::VersedSine, Some(_)) => {
+            (Excitation::VersedSine, true) => {
                 bail!("--input was given but excitation = 1 (internal pulse) ignores it; add --set excitation=0")
             }
             _ => Ok(()),

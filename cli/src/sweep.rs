@@ -206,11 +206,7 @@ pub fn sweep(a: &SweepArgs) -> Result<String> {
         .map(Shard::parse)
         .transpose()?
         .unwrap_or(Shard::WHOLE);
-    if let Some(t) = a.stop_time {
-        if !(t.is_finite() && t > 0.0) {
-            bail!("--stop-time must be a finite number of seconds > 0 (got {t})");
-        }
-    }
+    a.stop_time.map(metrics::check_stop_time).transpose()?;
     for y in &a.plot_y {
         if metrics::metric_index(y).is_none() {
             bail!(
