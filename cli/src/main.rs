@@ -29,8 +29,7 @@ enum Command {
 
 #[derive(clap::Args)]
 struct SimulateArgs {
-    /// Implementation to run: native (the core in this program).
-    #[arg(long, default_value = "native", value_name = "BACKEND")]
+    #[arg(long, default_value = "native", value_name = "BACKEND", help = backend_help(false), long_help = backend_help(true))]
     backend: String,
     /// Set a parameter by its shared name, e.g. --set F=3.1 --set configuration=1 (SI units;
     /// see `isolator params`). Repeatable.
@@ -51,6 +50,20 @@ struct SimulateArgs {
     /// Also draw the base, mass 1 and mass 2 displacements (m) against time (s) into an SVG file.
     #[arg(long, value_name = "PATH.svg")]
     plot: Option<PathBuf>,
+}
+
+/// The `--backend` help from [`backend::BACKENDS`]: the names (short help), or one line per
+/// backend with what it runs (`--help`).
+fn backend_help(long: bool) -> String {
+    let names: Vec<&str> = backend::BACKENDS.iter().map(|b| b.0).collect();
+    let mut s = format!("Implementation to run: {}", names.join(", "));
+    if long {
+        s.push(':');
+        for (name, description) in backend::BACKENDS {
+            s.push_str(&format!("\n  {name}: {description}"));
+        }
+    }
+    s
 }
 
 fn params_help() -> String {

@@ -197,17 +197,25 @@ fn bad_input_exits_non_zero_and_names_the_problem() {
 fn help_explains_every_option_and_parameter_with_units() {
     let (ok, stdout, _) = isolator(&["simulate", "--help"]);
     assert!(ok);
-    for needle in [
-        "--stop-time",
-        "--output-interval",
-        "--csv",
-        "--input",
-        "--plot",
-        "--set",
-        "--backend",
-        "s]",
+    // Each option, with the unit of what it takes.
+    for (option, unit) in [
+        ("--stop-time", ", s "),
+        ("--output-interval", ", s "),
+        ("--csv", "time,x_base"),
+        ("--input", "time (s), a_in (m/s²)"),
+        ("--plot", "(m) against time (s)"),
+        ("--set", "SI units"),
     ] {
-        assert!(stdout.contains(needle), "{needle} missing from --help");
+        let text = option_help(&stdout, option);
+        assert!(text.contains(unit), "--help of {option} does not say `{unit}`: {text}");
+    }
+    // Every backend `--backend` accepts, with what it runs.
+    let backend = option_help(&stdout, "--backend");
+    for (name, description) in isolator_cli::backend::BACKENDS {
+        assert!(
+            backend.contains(name) && backend.contains(&description[..20]),
+            "--backend help lacks {name}: {backend}"
+        );
     }
     for p in isolator_core::PARAMETERS.iter() {
         assert!(stdout.contains(p.name), "{} missing from --help", p.name);
@@ -215,4 +223,17 @@ fn help_explains_every_option_and_parameter_with_units() {
             assert!(stdout.contains(&format!("[{}]", p.unit)), "unit of {}", p.name);
         }
     }
+}
+
+/// The `--help` paragraph of `option`: its line and the lines below it up to the blank line
+/// that ends it, joined by spaces (clap wraps long descriptions).
+fn option_help(help: &str, option: &str) -> String {
+    let mut lines = help.lines().skip_while(|l| !l.trim_start().starts_with(option));
+    let first = lines.next().unwrap_or_else(|| panic!("{option} missing from --help"));
+    let rest = lines.take_while(|l| !l.trim().is_empty());
+    std::iter::once(first)
+        .chain(rest)
+        .map(str::trim)
+        .collect::<Vec<_>>()
+        .join(" ")
 }
