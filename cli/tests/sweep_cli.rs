@@ -394,7 +394,7 @@ fn optimize_finds_the_table1_optima() {
         if let Some(fp) = fp {
             assert!((f - fp).abs() <= ftol, "k̂ = {k}: F_opt {f}, paper {fp}\n{out}");
             // Ours is at least as good as the published optimum in the exact model.
-            let p = isolator_cli::paper::tdof(k.parse().unwrap(), 0.1, fp).unwrap();
+            let p = isolator_cli::paper::analysis::tdof(k.parse().unwrap(), 0.1, fp).unwrap();
             let at_pub = isolator_cli::metrics::run(&p, None).unwrap().peak_x1;
             assert!(y <= at_pub + 1e-12, "k̂ = {k}: {y} > {at_pub} at the published F_opt");
         }
