@@ -7,6 +7,7 @@ use crate::metrics::RunMetrics;
 use crate::plot::{line_plot, Series};
 use crate::trajectory::{format_number, header, Trajectory};
 use anyhow::{anyhow, Context, Result};
+use isolator_core::Params;
 use std::path::{Path, PathBuf};
 
 /// Writes a CSV of numbers.
@@ -226,13 +227,32 @@ pub fn figures5_8(o: &mut Out, fs: &[f64]) -> Result<()> {
     o.csv("fig8.csv", &h8, &rows8)
 }
 
+/// One pulse of one model, for the history figures.
+struct Case {
+    label: String,
+    history: Trajectory,
+    /// The pulse length T_p, s.
+    tp: f64,
+}
+
+impl Case {
+    /// `p` over its pulse in `n` output intervals.
+    fn run(label: String, p: &Params, n: usize) -> Result<Case> {
+        Ok(Case {
+            label,
+            history: history(p, n)?,
+            tp: p.effective_pulse_duration(),
+        })
+    }
+}
+
 /// Histories of several cases in one long CSV: case, time, t/Tp and the outputs.
-fn histories_csv(o: &mut Out, name: &str, cases: &[(String, Trajectory, f64)]) -> Result<()> {
+fn histories_csv(o: &mut Out, name: &str, cases: &[Case]) -> Result<()> {
     let names = ["x_base", "x1", "v1", "a1", "x2", "v2", "a2", "stuck"];
     let columns: Vec<usize> = names.iter().map(|n| column_index(n)).collect::<Result<_>>()?;
     let mut rows = vec![];
-    for (i, (_, t, tp)) in cases.iter().enumerate() {
-        for r in &t.rows {
+    for (i, Case { history, tp, .. }) in cases.iter().enumerate() {
+        for r in &history.rows {
             let mut row = vec![i as f64, r[0], r[0] / tp];
             row.extend(columns.iter().map(|&c| r[c]));
             rows.push(row);
@@ -244,7 +264,7 @@ fn histories_csv(o: &mut Out, name: &str, cases: &[(String, Trajectory, f64)]) -
     let legend: Vec<String> = cases
         .iter()
         .enumerate()
-        .map(|(i, c)| format!("case {i}: {}", c.0))
+        .map(|(i, c)| format!("case {i}: {}", c.label))
         .collect();
     o.text(
         &format!("{}.cases.txt", name.trim_end_matches(".csv")),
@@ -258,17 +278,13 @@ pub fn figure6(o: &mut Out, fopt: &[(f64, f64)]) -> Result<()> {
     for &(k, f) in fopt {
         for ff in [0.0, f] {
             let p = tdof(k, TABLE1_MASS_RATIO, ff)?;
-            cases.push((
-                format!("k̂ = {k}, F̂ = {ff:.3}"),
-                history(&p, 1000)?,
-                p.effective_pulse_duration(),
-            ));
+            cases.push(Case::run(format!("k̂ = {k}, F̂ = {ff:.3}"), &p, 1000)?);
         }
     }
     histories_csv(o, "fig6.csv", &cases)?;
     let data: Vec<[Vec<f64>; 5]> = cases
         .iter()
-        .map(|(_, t, tp)| {
+        .map(|Case { history: t, tp, .. }| {
             Ok([
                 scaled(&column(t, "time")?, 1.0 / tp),
                 scaled(&column(t, "x1")?, 1.0 / U),
@@ -290,8 +306,8 @@ pub fn figure6(o: &mut Out, fopt: &[(f64, f64)]) -> Result<()> {
         let s: Vec<Series> = cases
             .iter()
             .zip(&data)
-            .map(|((label, _, _), d)| Series {
-                label: label.clone(),
+            .map(|(c, d)| Series {
+                label: c.label.clone(),
                 x: &d[xi],
                 y: &d[yi],
             })
@@ -304,34 +320,30 @@ pub fn figure6(o: &mut Out, fopt: &[(f64, f64)]) -> Result<()> {
 /// Figure 7: primary acceleration at F̂_opt for k̂ = 0.4, 2.5, 10, with the SDOF at its F̂_opt.
 pub fn figure7(o: &mut Out, fopt: &[(f64, f64)], sdof_f: f64) -> Result<()> {
     let mut cases = vec![];
-    let ps = sdof(sdof_f)?;
-    cases.push((
-        format!("SDOF, F̂ = {sdof_f:.3}"),
-        history(&ps, 2000)?,
-        ps.effective_pulse_duration(),
-    ));
+    cases.push(Case::run(format!("SDOF, F̂ = {sdof_f:.3}"), &sdof(sdof_f)?, 2000)?);
     for &(k, f) in fopt {
         let p = tdof(k, TABLE1_MASS_RATIO, f)?;
-        cases.push((
-            format!("k̂ = {k}, F̂opt = {f:.3}"),
-            history(&p, 2000)?,
-            p.effective_pulse_duration(),
-        ));
+        cases.push(Case::run(format!("k̂ = {k}, F̂opt = {f:.3}"), &p, 2000)?);
     }
     histories_csv(o, "fig7.csv", &cases)?;
     let data: Vec<(Vec<f64>, Vec<f64>)> = cases
         .iter()
-        .map(|(_, t, tp)| Ok((scaled(&column(t, "time")?, 1.0 / tp), column(t, "a1")?)))
+        .map(|c| {
+            Ok((
+                scaled(&column(&c.history, "time")?, 1.0 / c.tp),
+                column(&c.history, "a1")?,
+            ))
+        })
         .collect::<Result<_>>()?;
     for (i, letter) in ['a', 'b', 'c'].iter().enumerate().take(fopt.len()) {
         let s = vec![
             Series {
-                label: cases[i + 1].0.clone(),
+                label: cases[i + 1].label.clone(),
                 x: &data[i + 1].0,
                 y: &data[i + 1].1,
             },
             Series {
-                label: cases[0].0.clone(),
+                label: cases[0].label.clone(),
                 x: &data[0].0,
                 y: &data[0].1,
             },
