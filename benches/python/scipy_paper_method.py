@@ -17,8 +17,8 @@ sweep. Times are wall-clock, one process, one thread; the machine is shared, so 
 case is timed as the best of --repeat runs and each sweep point as the best of --sweep-repeat
 runs (best-of favours SciPy, so the speed ratios derived from it are conservative).
 
-The JSON (--json) is what `PAPER_METHOD_SCIPY_JSON=PATH cargo bench -p benches --bench
-paper_method` reads to print the speed ratio of the exact core: "cases" (per reference case and
+The JSON (--json) is what `cargo run --release -p benches --example paper_method_report [--
+PATH]` reads to print the speed ratio of the exact core: "cases" (per reference case and
 method: time, max_err, peak_err, nfev), "worst" (per method: [max_err, peak_err, mean time]),
 "sweep" (method, runs, per_sim, per_k2, whole_sweep_estimate, ...).
 """
