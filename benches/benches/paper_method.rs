@@ -4,11 +4,12 @@
 //! `cargo run --release -p benches --example paper_method_report`.
 
 use benches::dopri5::Dopri5;
-use benches::erf_model::{self, ErfModel, PAPER_SMOOTHING};
+use benches::erf_model::{self, ErfModel};
 use benches::reference::TABLE1_CASES;
 use benches::table1_grid;
 use criterion::{criterion_group, criterion_main, Criterion};
 use isolator_cli::metrics::{self, Runner};
+use isolator_cli::paper::published::PAPER_SMOOTHING;
 use isolator_cli::sweep::{run_points, Progress};
 use isolator_core::Params;
 use std::hint::black_box;

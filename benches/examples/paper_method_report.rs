@@ -17,14 +17,14 @@
 //! time per simulation to the exact core's, one core each, on the lines starting `RATIO`.
 
 use benches::dopri5::Dopri5;
-use benches::erf_model::{self, ErfModel, PAPER_SMOOTHING};
+use benches::erf_model::{self, ErfModel};
 use benches::reference::{Errors, Reference, TABLE1_CASES};
 use benches::scipy::{self, Scipy};
 use benches::table1_grid;
 use benches::timing::{best_median, time_it, Timed};
 use isolator_cli::grid::Grid;
 use isolator_cli::metrics::{self, Runner};
-use isolator_cli::paper::published::{K_RATIOS, U};
+use isolator_cli::paper::published::{K_RATIOS, PAPER_SMOOTHING, TABLE1_MASS_RATIO, U};
 use isolator_cli::sweep::{run_points, Progress};
 use isolator_core::{Params, Simulator};
 use std::hint::black_box;
@@ -375,7 +375,7 @@ fn section_grid_scaling() {
                 format!("F=0:10:{}", 10.0 / (nf - 1).max(1) as f64),
             ]
         };
-        let g = Grid::new(&["m2=0.1".to_string()], &spec).unwrap();
+        let g = Grid::new(&[format!("m2={TABLE1_MASS_RATIO}")], &spec).unwrap();
         let len = g.len().min(pts.max(1));
         let (_, t) = time_it(|| run_points(&g, 0, len, None, &Progress::hidden()).unwrap());
         println!("{len:>8} {t:>12.4} {:>14.2}", t / len as f64 * 1e6);
@@ -388,7 +388,12 @@ fn section_step_scaling() {
     for (label, configuration, k2, f) in [("SDOF F=4", 1.0, 2.5, 4.0), ("2DOF k2.5 F3.1", 2.0, 2.5, 3.1)] {
         for n in [100usize, 1000, 10_000, 100_000] {
             let mut p = Params::default();
-            for (name, v) in [("k2", k2), ("m2", 0.1), ("F", f), ("configuration", configuration)] {
+            for (name, v) in [
+                ("k2", k2),
+                ("m2", TABLE1_MASS_RATIO),
+                ("F", f),
+                ("configuration", configuration),
+            ] {
                 p.set(name, v).unwrap();
             }
             let tp = p.effective_pulse_duration();

@@ -1,12 +1,10 @@
 //! The paper's numerical model: the two-DOF isolator with Coulomb friction smoothed as
-//! F·erf(a·v) (a = 1000 s/m in the paper), in base-relative coordinates y = [z1, z2, v1, v2]
-//! (m, m/s), one versed-sine pulse from rest, for [`Dopri5`] (the paper's ode45).
+//! F·erf(a·v) (the paper's a = 1000 s/m is `isolator_cli::paper::published::PAPER_SMOOTHING`),
+//! in base-relative coordinates y = [z1, z2, v1, v2] (m, m/s), one versed-sine pulse from
+//! rest, for [`Dopri5`] (the paper's ode45).
 
 use crate::dopri5::{Dopri5, Stats, System};
 use isolator_core::Params;
-
-/// The smoothing constant a of the paper's F·erf(a·v), s/m.
-pub const PAPER_SMOOTHING: f64 = 1000.0;
 
 #[derive(Clone, Copy, Debug)]
 pub struct ErfModel {

@@ -2,7 +2,7 @@
 //! full-stick thresholds, acceleration jumps and the smoothed law, each returning a named row.
 //! Peaks are in m (SI) unless a field says `_over_u` (normalised by [`U`], as the paper).
 
-use super::published::{StickPublished, Table1Published, TABLE1_MASS_RATIO, U};
+use super::published::{StickPublished, Table1Published, PAPER_SMOOTHING, TABLE1_MASS_RATIO, U};
 use crate::backend::native::Native;
 use crate::backend::Backend;
 use crate::grid::{self, Grid};
@@ -134,6 +134,7 @@ pub struct SdofOptimum {
     pub peak_over_u: f64,
 }
 
+/// [`optimum`] of the single-DOF benchmark.
 pub fn sdof_optimum() -> Result<SdofOptimum> {
     let o = optimum(&sdof(0.0)?)?;
     Ok(SdofOptimum {
@@ -172,6 +173,7 @@ impl Table1Row {
     }
 }
 
+/// Our optimum for the k̂ of a published row (μ = 0.1), and our peak at the published F̂_opt.
 pub fn table1_row(published: &Table1Published) -> Result<Table1Row> {
     let k = published.k2;
     let opt = optimum(&tdof(k, TABLE1_MASS_RATIO, 0.0)?)?;
@@ -198,6 +200,8 @@ pub struct StickRow {
     pub settled: Settled,
 }
 
+/// Our full-stick friction for a published (k̂, μ), to 1e-6, and where the curves settle on the
+/// `df` grid (N).
 pub fn stick_row(published: &StickPublished, df: f64) -> Result<StickRow> {
     let StickPublished { k2, m2, .. } = *published;
     let full_stick = full_stick_friction(&|f| tdof(k2, m2, f), 1e-6)?;
@@ -216,6 +220,7 @@ pub struct Jumps {
     pub at_quarter_dt: f64,
 }
 
+/// [`Jumps`] of `p` at the internal step `dt` (s) and `dt`/4.
 pub fn jumps(p: &Params, dt: f64) -> Result<Jumps> {
     let at = |dt: f64| -> Result<f64> {
         let mut q = *p;
@@ -252,9 +257,7 @@ pub struct SmoothingRow {
     pub erf_stick_fraction: f64,
 }
 
-/// The smoothing constant a of the paper's F·erf(a·v), s/m.
-pub const PAPER_SMOOTHING: f64 = 1000.0;
-
+/// The 2-DOF (k̂, μ = 0.1) at friction `f` (N), with the exact and the paper's smoothed law.
 pub fn smoothing_row(k: f64, f: f64) -> Result<SmoothingRow> {
     let mut p = tdof(k, TABLE1_MASS_RATIO, f)?;
     p.set("friction_law", 1.0)?;

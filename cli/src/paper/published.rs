@@ -10,6 +10,8 @@ pub const K_RATIOS: [f64; 4] = [0.4, 2.5, 10.0, 250.0];
 pub const MASS_RATIOS: [f64; 3] = [0.1, 0.32, 1.0];
 /// The mass ratio μ of Table 1 and figures 5 to 7.
 pub const TABLE1_MASS_RATIO: f64 = 0.1;
+/// The smoothing constant a of the paper's friction law F·erf(a·v), s/m.
+pub const PAPER_SMOOTHING: f64 = 1000.0;
 
 /// One row of Table 1 as published (μ = 0.1); `None` where the text gives no number.
 #[derive(Clone, Copy, Debug, PartialEq)]
