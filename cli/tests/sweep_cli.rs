@@ -175,24 +175,10 @@ fn shards_merge_to_the_unsharded_sweep() {
     );
 
     // Shards that do not fit together are refused, naming the problem.
-    let e = cli(&[
-        "merge",
-        shards[0].to_str().unwrap(),
-        shards[2].to_str().unwrap(),
-        "--csv",
-        m,
-    ])
-    .unwrap_err();
-    assert!(format!("{e:#}").contains("missing shard(s) 2/3"), "{e:#}");
-    let e = cli(&[
-        "merge",
-        shards[0].to_str().unwrap(),
-        shards[0].to_str().unwrap(),
-        "--csv",
-        m,
-    ])
-    .unwrap_err();
-    assert!(format!("{e:#}").contains("given twice"), "{e:#}");
+    let e = merge_error(&[&shards[0], &shards[2]]);
+    assert!(e.contains("missing shard(s) 2/3"), "{e}");
+    let e = merge_error(&[&shards[0], &shards[0]]);
+    assert!(e.contains("given twice"), "{e}");
     let other = tmp("other.csv");
     cli(&[
         "sweep",
@@ -204,25 +190,10 @@ fn shards_merge_to_the_unsharded_sweep() {
         other.to_str().unwrap(),
     ])
     .unwrap();
-    let e = cli(&[
-        "merge",
-        shards[0].to_str().unwrap(),
-        shards[1].to_str().unwrap(),
-        other.to_str().unwrap(),
-        "--csv",
-        m,
-    ])
-    .unwrap_err();
-    assert!(format!("{e:#}").contains("not shards of the same grid"), "{e:#}");
-    let e = cli(&[
-        "merge",
-        whole.to_str().unwrap(),
-        shards[0].to_str().unwrap(),
-        "--csv",
-        m,
-    ])
-    .unwrap_err();
-    assert!(format!("{e:#}").contains("mixed shard counts"), "{e:#}");
+    let e = merge_error(&[&shards[0], &shards[1], &other]);
+    assert!(e.contains("not shards of the same grid"), "{e}");
+    let e = merge_error(&[&whole, &shards[0]]);
+    assert!(e.contains("mixed shard counts"), "{e}");
 }
 
 /// A shard of `sets` + `sweeps` written to `name`.
