@@ -175,24 +175,10 @@ fn shards_merge_to_the_unsharded_sweep() {
     );
 
     // Shards that do not fit together are refused, naming the problem.
-    let e = cli(&[
-        "merge",
-        shards[0].to_str().unwrap(),
-        shards[2].to_str().unwrap(),
-        "--csv",
-        m,
-    ])
-    .unwrap_err();
-    assert!(format!("{e:#}").contains("missing shard(s) 2/3"), "{e:#}");
-    let e = cli(&[
-        "merge",
-        shards[0].to_str().unwrap(),
-        shards[0].to_str().unwrap(),
-        "--csv",
-        m,
-    ])
-    .unwrap_err();
-    assert!(format!("{e:#}").contains("given twice"), "{e:#}");
+    let e = merge_error(&[&shards[0], &shards[2]]);
+    assert!(e.contains("missing shard(s) 2/3"), "{e}");
+    let e = merge_error(&[&shards[0], &shards[0]]);
+    assert!(e.contains("given twice"), "{e}");
     let other = tmp("other.csv");
     cli(&[
         "sweep",
@@ -204,25 +190,10 @@ fn shards_merge_to_the_unsharded_sweep() {
         other.to_str().unwrap(),
     ])
     .unwrap();
-    let e = cli(&[
-        "merge",
-        shards[0].to_str().unwrap(),
-        shards[1].to_str().unwrap(),
-        other.to_str().unwrap(),
-        "--csv",
-        m,
-    ])
-    .unwrap_err();
-    assert!(format!("{e:#}").contains("not shards of the same grid"), "{e:#}");
-    let e = cli(&[
-        "merge",
-        whole.to_str().unwrap(),
-        shards[0].to_str().unwrap(),
-        "--csv",
-        m,
-    ])
-    .unwrap_err();
-    assert!(format!("{e:#}").contains("mixed shard counts"), "{e:#}");
+    let e = merge_error(&[&shards[0], &shards[1], &other]);
+    assert!(e.contains("not shards of the same grid"), "{e}");
+    let e = merge_error(&[&whole, &shards[0]]);
+    assert!(e.contains("mixed shard counts"), "{e}");
 }
 
 /// A shard of `sets` + `sweeps` written to `name`.
@@ -394,7 +365,7 @@ fn optimize_finds_the_table1_optima() {
         if let Some(fp) = fp {
             assert!((f - fp).abs() <= ftol, "k̂ = {k}: F_opt {f}, paper {fp}\n{out}");
             // Ours is at least as good as the published optimum in the exact model.
-            let p = isolator_cli::paper::tdof(k.parse().unwrap(), 0.1, fp).unwrap();
+            let p = isolator_cli::paper::analysis::tdof(k.parse().unwrap(), 0.1, fp).unwrap();
             let at_pub = isolator_cli::metrics::run(&p, None).unwrap().peak_x1;
             assert!(y <= at_pub + 1e-12, "k̂ = {k}: {y} > {at_pub} at the published F_opt");
         }
