@@ -269,7 +269,8 @@ pub enum ParamError {
         name: &'static str,
         value: f64,
     },
-    /// The parameters give no usable time scale (e.g. k1 = k2 = 0 with pulse_duration = 0).
+    /// The parameters give no usable time scale (e.g. k1 = k2 = 0 with pulse_duration = 0, or
+    /// a natural period beyond [`MAX_MAGNITUDE`] seconds).
     NoTimeScale,
     /// A step that is not finite and > 0.
     BadStep {
@@ -281,6 +282,13 @@ pub enum ParamError {
         stiffness: f64,
         step: f64,
         limit: f64,
+    },
+    /// A system whose fastest rate `rate` (1/s) is beyond `limit`, the fastest whose Taylor
+    /// terms stay finite in the `scalar` the stepper runs in (f32: about 1e3 1/s).
+    TooFastForScalar {
+        rate: f64,
+        limit: f64,
+        scalar: &'static str,
     },
 }
 
@@ -297,7 +305,7 @@ impl ParamError {
             ParamError::StaticBelowKinetic { .. } => Some("static_friction_ratio"),
             ParamError::NoTimeScale => Some("pulse_duration"),
             ParamError::TooStiff { .. } => Some("smoothing"),
-            ParamError::UnknownName | ParamError::BadStep { .. } => None,
+            ParamError::UnknownName | ParamError::BadStep { .. } | ParamError::TooFastForScalar { .. } => None,
         }
     }
 }
@@ -330,7 +338,7 @@ impl fmt::Display for ParamError {
             }
             ParamError::NoTimeScale => write!(
                 f,
-                "parameter `pulse_duration` is 0 (one natural period) but the system has no stiffness to give a period; set pulse_duration > 0"
+                "parameter `pulse_duration` is 0 (one natural period) but the system has no stiffness to give a period of at most {MAX_MAGNITUDE:e} s; set pulse_duration > 0"
             ),
             ParamError::BadStep { value } => write!(f, "the step must be finite and > 0 (got {value})"),
             ParamError::TooStiff { stiffness, step, limit } => write!(
@@ -339,6 +347,12 @@ impl fmt::Display for ParamError {
                  which needs {:e} RK4 sub-steps per internal step of {step:e} s, more than {limit:e}; \
                  lower `smoothing` or `F`, or `max_internal_step`",
                 libm::ceil(stiffness * step)
+            ),
+            ParamError::TooFastForScalar { rate, limit, scalar } => write!(
+                f,
+                "the system's fastest rate (natural frequency, damping, pulse) is {rate:e} 1/s, beyond the {limit:e} 1/s \
+                 that {scalar} arithmetic can step (its Taylor terms would overflow); soften k1/k2, add mass, \
+                 lengthen the pulse, or run in f64"
             ),
         }
     }
@@ -461,7 +475,9 @@ impl Params {
             // get_index never fails for i < len; set_index re-checks the single value.
             copy.set_index(i, self.get_index(i).unwrap_or(f64::NAN))?;
         }
-        if self.pulse_duration == 0.0 && self.first_natural_period().is_none() {
+        // A period beyond MAX_MAGNITUDE (k1 = 1e-300) would make the pulse's time overflow f32.
+        let usable = |t: f64| t <= MAX_MAGNITUDE;
+        if self.pulse_duration == 0.0 && !self.first_natural_period().is_some_and(usable) {
             return Err(ParamError::NoTimeScale);
         }
         Ok(())

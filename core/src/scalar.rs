@@ -21,6 +21,8 @@ pub trait Real: RealField + Copy + Default + core::fmt::Debug + 'static {
     /// k as `Self`, k = 0..=[`MAX_TAYLOR_TERMS`] (a polynomial's derivative: no conversion per
     /// term, which is a software one on the Cortex-M4F).
     const INTEGERS: [Self; MAX_TAYLOR_TERMS + 1];
+    /// Largest finite value.
+    const MAX: Self;
     /// Name used by the firmware's Hello message and the CLI.
     const NAME: &'static str;
     fn of(x: f64) -> Self;
@@ -49,6 +51,7 @@ impl Real for f64 {
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
     const INTEGERS: [Self; MAX_TAYLOR_TERMS + 1] = integers!(f64);
+    const MAX: Self = f64::MAX;
     const NAME: &'static str = "f64";
     #[inline]
     fn of(x: f64) -> Self {
@@ -72,6 +75,7 @@ impl Real for f32 {
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
     const INTEGERS: [Self; MAX_TAYLOR_TERMS + 1] = integers!(f32);
+    const MAX: Self = f32::MAX;
     const NAME: &'static str = "f32";
     #[inline]
     fn of(x: f64) -> Self {

@@ -71,6 +71,30 @@ fn a_smoothed_law_too_stiff_for_its_sub_steps_is_refused_as_such() {
 }
 
 #[test]
+fn a_system_too_fast_for_f32_is_refused_in_f32_and_stepped_in_f64() {
+    // ω ≈ 3e4 rad/s: the f32 Taylor terms (ρ^10/10! times the state) would overflow.
+    let mut p = Params::default();
+    p.set("k1", 1e9).unwrap();
+    let h = p.effective_pulse_duration() / 1000.0;
+    let e = Simulator::<f32>::new(&p, h).unwrap_err();
+    let ParamError::TooFastForScalar { rate, limit, scalar } = e else {
+        panic!("expected TooFastForScalar, got {e:?}")
+    };
+    assert!(
+        rate > limit && scalar == "f32" && (900.0..1100.0).contains(&limit),
+        "{e}"
+    );
+    assert!(e.to_string().contains("f32"), "{e}");
+    let mut sim = Simulator::<f64>::new(&p, h).unwrap();
+    for _ in 0..1000 {
+        sim.step();
+    }
+    assert!(sim.outputs().to_array().iter().all(|v| v.is_finite()));
+    // The headline sets stay well inside f32's range.
+    assert!(Simulator::<f32>::new(&Params::default(), 1e-3).is_ok());
+}
+
+#[test]
 fn bad_steps_and_inputs_are_refused_and_change_nothing() {
     let mut p = Params::default();
     p.set("excitation", 0.0).unwrap();
@@ -149,7 +173,7 @@ impl Rng {
 #[test]
 fn random_parameters_steps_and_inputs_never_panic_and_stay_finite() {
     let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
-    let (mut valid, mut runs_with_events) = (0, 0);
+    let (mut valid, mut runs_with_events, mut checked32) = (0, 0, 0);
     for _ in 0..2000 {
         let mut p = Params::default();
         for (i, info) in PARAMETERS.iter().enumerate() {
@@ -165,8 +189,10 @@ fn random_parameters_steps_and_inputs_never_panic_and_stay_finite() {
         let Ok(mut sim) = Simulator::<f64>::new(&p, h) else {
             continue;
         };
-        let Ok(mut sim32) = Simulator::<f32>::new(&p, h) else {
-            panic!("f32 refused what f64 took: {p:?}")
+        let mut sim32 = match Simulator::<f32>::new(&p, h) {
+            Ok(sim) => sim,
+            Err(ParamError::TooFastForScalar { scalar: "f32", .. }) => Simulator::BLANK,
+            Err(e) => panic!("f32 refused what f64 took ({e}): {p:?}"),
         };
         valid += 1;
         for _ in 0..20 {
@@ -179,10 +205,15 @@ fn random_parameters_steps_and_inputs_never_panic_and_stay_finite() {
                 (a0.clamp(-1e6, 1e6), a1.clamp(-1e6, 1e6))
             };
             let ok = sim.advance(dt, a0, a1).is_ok();
-            let _ = sim32.advance(dt as f32, a0 as f32, a1 as f32);
+            let ok32 = sim32.advance(dt as f32, a0 as f32, a1 as f32).is_ok();
             if ok {
                 let o = sim.outputs().to_array();
                 assert!(o.iter().all(|v| v.is_finite()), "{p:?}\n{o:?}");
+            }
+            if ok32 {
+                let o = sim32.outputs().to_array();
+                assert!(o.iter().all(|v| v.is_finite()), "f32: {p:?}\n{o:?}");
+                checked32 += 1;
             }
         }
         if sim.outputs().events > 0 {
@@ -190,7 +221,7 @@ fn random_parameters_steps_and_inputs_never_panic_and_stay_finite() {
         }
     }
     assert!(
-        valid > 500 && runs_with_events > 50,
-        "coverage: {valid} valid runs, {runs_with_events} with events"
+        valid > 500 && runs_with_events > 50 && checked32 > 5000,
+        "coverage: {valid} valid runs, {runs_with_events} with events, {checked32} f32 advances"
     );
 }

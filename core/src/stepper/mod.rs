@@ -163,7 +163,7 @@ impl<T: Real> Simulator<T> {
         }
         let continuous = ContinuousSystem::of(params);
         let mut flows = Flows::ZERO;
-        flows.compute(params, &continuous, h)?;
+        flows.compute::<T>(params, &continuous, h)?;
         // Validated and computed: from here on nothing fails.
         self.system.set(params, &continuous);
         self.tables.set(&continuous, &self.system, h, &flows);
