@@ -6,7 +6,7 @@
 //! nondimensional numbers are these divided by `pulse_amplitude` (displacements) when
 //! m1 = k1 = 1 (the defaults).
 
-use anyhow::{anyhow, bail, Result};
+use anyhow::{bail, Result};
 use isolator_core::{FrictionLaw, Params, Simulator, SweepStepper, PARAMETERS};
 
 /// One metric: its column name, unit and meaning.
@@ -163,11 +163,11 @@ impl Runner {
         let reuse = matches!(&self.configured,
             Some((p, d)) if d.to_bits() == duration.to_bits() && same_but_friction(p, params));
         if reuse {
-            self.sim.set_friction(params.F).map_err(|e| anyhow!("{e}"))?;
+            self.sim.set_friction(params.F)?;
             self.sim.reset();
         } else {
             self.configured = None;
-            self.sim.configure(params, duration).map_err(|e| anyhow!("{e}"))?;
+            self.sim.configure(params, duration)?;
             self.configured = Some((*params, duration));
         }
         simulate(&mut self.sim, duration)
@@ -198,7 +198,7 @@ fn simulate(sim: &mut SweepStepper<f64>, duration: f64) -> Result<RunMetrics> {
     // The last step ends exactly at the stop time, whatever the rounding of k·h.
     let rest = duration - sim.simulator().time();
     if rest > 0.0 {
-        sim.advance(rest, 0.0, 0.0).map_err(|e| anyhow!("{e}"))?;
+        sim.advance(rest, 0.0, 0.0)?;
     }
     after_step(sim.simulator().a1());
     Ok(finished(sim.simulator(), duration, peak_a1, jump))

@@ -22,10 +22,10 @@ impl Backend for Native {
     }
 
     fn run(&mut self, sc: &Scenario) -> Result<Trajectory> {
-        let mut sim = Simulator::<f64>::new(&sc.params, sc.output_interval).map_err(|e| anyhow!("{e}"))?;
+        let mut sim = Simulator::<f64>::new(&sc.params, sc.output_interval)?;
         let external = sc.params.excitation == Excitation::External;
         if external {
-            sim.set_base_acceleration(sc.a_in(0.0)).map_err(|e| anyhow!("{e}"))?;
+            sim.set_base_acceleration(sc.a_in(0.0))?;
         }
         let times = sc.output_times();
         let mut out = Trajectory {

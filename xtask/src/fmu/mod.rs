@@ -222,15 +222,15 @@ pub fn demo() -> Result<()> {
     for (name, sets) in cases {
         let mut p = Params::default();
         for (k, v) in *sets {
-            p.set(k, *v).map_err(|e| anyhow::anyhow!("{e}"))?;
+            p.set(k, *v)?;
         }
         let tp = p.effective_pulse_duration();
         let h = tp / 1000.0;
-        let mut sim = Simulator::<f64>::new(&p, h).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let mut sim = Simulator::<f64>::new(&p, h)?;
         let mut t0 = 0.0;
         for k in 1..=1000 {
             let t1 = (k as f64 * h).min(tp);
-            sim.advance(t1 - t0, 0.0, 0.0).map_err(|e| anyhow::anyhow!("{e}"))?;
+            sim.advance(t1 - t0, 0.0, 0.0)?;
             t0 = t1;
         }
         let native = sim.outputs().peak_x1 / p.pulse_amplitude;

@@ -59,7 +59,7 @@ pub fn files(reference: &str) -> Vec<(String, Vec<u8>)> {
 /// The paper's default case on the default experiment's grid, native core: (time, row) pairs.
 pub fn reference() -> Result<String> {
     let (start, stop, step) = DEFAULT_EXPERIMENT;
-    let mut sim = Simulator::<f64>::new(&Params::default(), step).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut sim = Simulator::<f64>::new(&Params::default(), step)?;
     let idx: Vec<usize> = REF_OUTPUTS
         .iter()
         .map(|n| OUTPUTS.iter().position(|o| o.name == *n).expect("output name"))
@@ -79,7 +79,7 @@ pub fn reference() -> Result<String> {
     for k in 1..=n {
         // The same grid as fmpy and the CLI: t_k = start + k * step.
         let t1 = start + k as f64 * step;
-        sim.advance(t1 - t0, 0.0, 0.0).map_err(|e| anyhow::anyhow!("{e}"))?;
+        sim.advance(t1 - t0, 0.0, 0.0)?;
         row(&mut csv, t1, &sim);
         t0 = t1;
     }
