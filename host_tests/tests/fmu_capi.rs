@@ -417,76 +417,56 @@ fn dostep_is_exact_for_any_step() {
     }
 }
 
-#[test]
-fn hundred_instances_and_eight_threads() {
-    let many: Vec<Inst> = (0..100).map(|k| Inst::new(&format!("many{k}"), None)).collect();
-    for (k, i) in many.iter().enumerate() {
-        unsafe { assert_eq!(fmi().fmi2EnterInitializationMode(i.c), OK) };
-        assert_eq!(i.set("F", 0.03 * k as f64), OK);
-        unsafe { assert_eq!(fmi().fmi2ExitInitializationMode(i.c), OK) };
+impl fmu_common::harness::Instance for Inst {
+    fn create(name: &str, _early_return: bool) -> Self {
+        Inst::new(name, None)
     }
-    for s in 0..100 {
-        for i in &many {
-            assert_eq!(i.step(s as f64 * 0.05, 0.05), OK);
+    fn enter_initialization(&self) {
+        unsafe {
+            assert_eq!(fmi().fmi2SetupExperiment(self.c, 0, 0.0, 0.0, 0, 0.0), OK);
+            assert_eq!(fmi().fmi2EnterInitializationMode(self.c), OK);
         }
     }
-    let peaks: Vec<f64> = many.iter().map(|i| i.get("peak_x1")).collect();
-    drop(many);
-    let threads: Vec<_> = (0..8)
-        .map(|k| {
-            std::thread::spawn(move || {
-                let i = Inst::new(&format!("thread{k}"), None);
-                unsafe { assert_eq!(fmi().fmi2EnterInitializationMode(i.c), OK) };
-                assert_eq!(i.set("F", 0.03 * (k * 10) as f64), OK);
-                unsafe { assert_eq!(fmi().fmi2ExitInitializationMode(i.c), OK) };
-                for s in 0..100 {
-                    assert_eq!(i.step(s as f64 * 0.05, 0.05), OK);
-                }
-                i.get("peak_x1")
-            })
-        })
-        .collect();
-    for (k, t) in threads.into_iter().enumerate() {
-        assert_eq!(
-            t.join().unwrap(),
-            peaks[k * 10],
-            "thread {k} equals instance {}",
-            k * 10
-        );
+    fn exit_initialization(&self) {
+        unsafe { assert_eq!(fmi().fmi2ExitInitializationMode(self.c), OK) };
     }
+    fn set(&self, name: &str, value: f64) -> bool {
+        Inst::set(self, name, value) == OK
+    }
+    fn get(&self, name: &str) -> f64 {
+        Inst::get(self, name)
+    }
+    fn step(&self, t: f64, h: f64) -> bool {
+        Inst::step(self, t, h) == OK
+    }
+    fn log_category(&self, category: &str) {
+        let cat = CString::new(category).unwrap();
+        unsafe { assert_eq!(fmi().fmi2SetDebugLogging(self.c, 1, 1, &cat.as_ptr()), OK) };
+    }
+    fn take_log(&self) -> Vec<String> {
+        take_log(&self.name)
+    }
+}
+
+#[test]
+fn hundred_instances_and_eight_threads() {
+    fmu_common::harness::hundred_instances_and_eight_threads::<Inst>();
 }
 
 #[test]
 fn debug_logging_is_per_category() {
-    let i = Inst::new("events_log", None);
-    let cat = CString::new("logEvents").unwrap();
-    unsafe { assert_eq!(fmi().fmi2SetDebugLogging(i.c, 1, 1, &cat.as_ptr()), OK) };
-    i.init();
-    for k in 0..700 {
-        assert_eq!(i.step(k as f64 * 0.01, 0.01), OK);
-    }
-    let log = take_log("events_log");
-    let events = log.iter().filter(|l| l.contains("stick-slip transition")).count();
-    assert!(events > 0, "no logEvents line in {log:?}");
-    assert!(
-        log.iter().all(|l| l.contains("stick-slip")),
-        "only logEvents is on: {log:?}"
-    );
-    let n = i.get("events") as usize;
-    assert!(events <= n, "{events} log lines for {n} events");
+    let _ = fmu_common::harness::debug_logging_is_per_category::<Inst>();
 }
 
 #[test]
 fn packaged_model_description_is_the_generated_one() {
-    let mut zip = zip::ZipArchive::new(std::fs::File::open(fmu_common::fmu()).unwrap()).unwrap();
-    let mut xml = String::new();
-    std::io::Read::read_to_string(&mut zip.by_name("modelDescription.xml").unwrap(), &mut xml).unwrap();
-    assert_eq!(xml, friction_isolator::model_description::fmi2_model_description());
-    assert!(xml.contains(&format!("guid=\"{}\"", guid())));
-    for name in [
-        "documentation/index.html",
-        "extra/org.fmi-standard.fmi-ls-ref/FrictionIsolator_ref.csv",
-    ] {
-        assert!(zip.by_name(name).is_ok(), "{name} missing from the FMU");
-    }
+    fmu_common::harness::packaged_model_description_is(
+        &fmu_common::fmu(),
+        &friction_isolator::model_description::fmi2_model_description(),
+        &format!("guid=\"{}\"", guid()),
+        &[
+            "documentation/index.html",
+            "extra/org.fmi-standard.fmi-ls-ref/FrictionIsolator_ref.csv",
+        ],
+    );
 }

@@ -701,77 +701,58 @@ fn paper_cases_equal_fmi2_and_native_and_early_return_finds_every_transition() {
     );
 }
 
-#[test]
-fn hundred_instances_and_eight_threads() {
-    let many: Vec<Inst> = (0..100).map(|k| Inst::new(&format!("many{k}"), k % 2 == 0)).collect();
-    for (k, i) in many.iter().enumerate() {
-        i.enter_init(None);
-        assert_eq!(i.set("F", 0.03 * k as f64), OK);
-        assert_eq!(unsafe { fmi().fmi3ExitInitializationMode(i.c) }, OK);
+impl harness::Instance for Inst {
+    fn create(name: &str, early_return: bool) -> Self {
+        Inst::new(name, early_return)
     }
-    for s in 0..100 {
-        for i in &many {
-            assert_eq!(i.step(s as f64 * 0.05, 0.05).0, OK);
-        }
+    fn enter_initialization(&self) {
+        self.enter_init(None);
     }
-    let peaks: Vec<f64> = many.iter().map(|i| i.get("peak_x1")).collect();
-    drop(many);
-    let threads: Vec<_> = (0..8)
-        .map(|k| {
-            std::thread::spawn(move || {
-                let i = Inst::new(&format!("thread{k}"), true);
-                i.enter_init(None);
-                assert_eq!(i.set("F", 0.03 * (k * 10) as f64), OK);
-                assert_eq!(unsafe { fmi().fmi3ExitInitializationMode(i.c) }, OK);
-                for s in 0..100 {
-                    assert_eq!(i.step(s as f64 * 0.05, 0.05).0, OK);
-                }
-                i.get("peak_x1")
-            })
-        })
-        .collect();
-    for (k, t) in threads.into_iter().enumerate() {
-        assert_eq!(
-            t.join().unwrap(),
-            peaks[k * 10],
-            "thread {k} equals instance {}",
-            k * 10
-        );
+    fn exit_initialization(&self) {
+        assert_eq!(unsafe { fmi().fmi3ExitInitializationMode(self.c) }, OK);
+    }
+    fn set(&self, name: &str, value: f64) -> bool {
+        Inst::set(self, name, value) == OK
+    }
+    fn get(&self, name: &str) -> f64 {
+        Inst::get(self, name)
+    }
+    fn step(&self, t: f64, h: f64) -> bool {
+        Inst::step(self, t, h).0 == OK
+    }
+    fn log_category(&self, category: &str) {
+        let cat = CString::new(category).unwrap();
+        unsafe { assert_eq!(fmi().fmi3SetDebugLogging(self.c, true, 1, &cat.as_ptr()), OK) };
+    }
+    fn take_log(&self) -> Vec<String> {
+        Inst::take_log(self)
     }
 }
 
 #[test]
+fn hundred_instances_and_eight_threads() {
+    harness::hundred_instances_and_eight_threads::<Inst>();
+}
+
+/// The category reaches the importer's instanceEnvironment as the message's category too.
+#[test]
 fn debug_logging_is_per_category_and_reaches_the_environment() {
-    let i = Inst::new("events_log", true);
-    let cat = CString::new("logEvents").unwrap();
-    unsafe { assert_eq!(fmi().fmi3SetDebugLogging(i.c, true, 1, &cat.as_ptr()), OK) };
-    i.init();
-    for k in 0..700 {
-        assert_eq!(i.step(k as f64 * 0.01, 0.01).0, OK);
-    }
-    let log = i.take_log();
-    let events = log.iter().filter(|l| l.contains("stick-slip transition")).count();
-    assert!(events > 0, "no logEvents line in {log:?}");
-    assert!(
-        log.iter().all(|l| l.starts_with("[logEvents]")),
-        "only logEvents is on: {log:?}"
-    );
+    let log = harness::debug_logging_is_per_category::<Inst>();
+    assert!(log.iter().all(|l| l.starts_with("[logEvents]")), "{log:?}");
 }
 
 #[test]
 fn packaged_model_description_is_the_generated_one() {
-    let mut zip = zip::ZipArchive::new(std::fs::File::open(fmu3()).unwrap()).unwrap();
-    let mut xml = String::new();
-    std::io::Read::read_to_string(&mut zip.by_name("modelDescription.xml").unwrap(), &mut xml).unwrap();
-    assert_eq!(xml, friction_isolator::model_description::fmi3_model_description());
-    assert!(xml.contains("fmiVersion=\"3.0\""));
-    assert!(xml.contains(&format!("instantiationToken=\"{}\"", instantiation_token())));
-    for name in [
-        "binaries/x86_64-linux/friction_isolator.so",
-        "documentation/index.html",
-        "extra/org.fmi-standard.fmi-ls-ref/FrictionIsolator_ref.csv",
-        "extra/org.fmi-standard.fmi-ls-ref/fmi-ls-manifest.xml",
-    ] {
-        assert!(zip.by_name(name).is_ok(), "{name} missing from the FMU");
-    }
+    harness::packaged_model_description_is(
+        &fmu3(),
+        &friction_isolator::model_description::fmi3_model_description(),
+        &format!("instantiationToken=\"{}\"", instantiation_token()),
+        &[
+            "binaries/x86_64-linux/friction_isolator.so",
+            "documentation/index.html",
+            "extra/org.fmi-standard.fmi-ls-ref/FrictionIsolator_ref.csv",
+            "extra/org.fmi-standard.fmi-ls-ref/fmi-ls-manifest.xml",
+        ],
+    );
+    assert!(friction_isolator::model_description::fmi3_model_description().contains("fmiVersion=\"3.0\""));
 }

@@ -2,6 +2,8 @@
 //! reference on the same communication grid.
 #![allow(dead_code)]
 
+pub mod harness;
+
 use fmu_description::paths::{self, Fmi};
 use isolator_core::{Params, Simulator};
 use std::path::PathBuf;
