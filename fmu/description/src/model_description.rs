@@ -66,7 +66,7 @@ fn root_element(fmi_version: &str, token_attribute: &str, description: &str, mor
 //
 // In co-simulation an output depends on `a_in` directly when setting a_in at a communication
 // point changes it at that same point, before any doStep. `Instance::set_many` hands a new a_in
-// to `Simulator::set_base_acceleration` at once, which (core/src/stepper.rs) writes it into the
+// to `Simulator::set_base_acceleration` at once, which (core/src/stepper/mod.rs) writes it into the
 // state's base-acceleration component and, only at t = 0 while still at rest, decides the
 // breakaway again. The state is in base-relative coordinates, so from `Simulator::outputs`:
 // - x_base, v_base, x1, v1, x2, v2: integrals of the motion; a_in reaches them only through a
