@@ -240,7 +240,7 @@ fn run(p: &Params, times: &[f64], allowed: bool, param: bool) -> (Vec<f64>, Vec<
 }
 
 #[test]
-fn all_75_functions_are_exported() {
+fn all_75_functions_are_exported_and_the_44_of_fmi2_beside_them() {
     let dir = tempfile::tempdir().unwrap();
     let so = extract_so3(dir.path());
     let out = std::process::Command::new("nm")
@@ -259,8 +259,17 @@ fn all_75_functions_are_exported() {
         assert!(exported.contains(&f), "{f} is not exported");
     }
     assert_eq!(exported.len(), 75, "{exported:?}");
-    // The FMI 2.0 exports sit beside them in the same binary.
-    assert_eq!(syms.lines().filter(|l| l.contains(" T fmi2")).count(), 44);
+    // The FMI 2.0 exports sit beside them in the same binary: exactly its list.
+    let fmi2: Vec<&str> = syms
+        .lines()
+        .filter_map(|l| l.split_whitespace().last())
+        .filter(|s| s.starts_with("fmi2"))
+        .collect();
+    assert_eq!(friction_isolator::fmi2::EXPORTS.len(), 44);
+    for f in friction_isolator::fmi2::EXPORTS {
+        assert!(fmi2.contains(&f), "{f} is not exported");
+    }
+    assert_eq!(fmi2.len(), 44, "{fmi2:?}");
     let ver = unsafe { std::ffi::CStr::from_ptr(fmi().fmi3GetVersion()) };
     assert_eq!(ver.to_str().unwrap(), "3.0");
 }
