@@ -249,27 +249,28 @@ fn all_75_functions_are_exported_and_the_44_of_fmi2_beside_them() {
         .output()
         .expect("nm");
     let syms = String::from_utf8_lossy(&out.stdout);
-    let exported: Vec<&str> = syms
-        .lines()
-        .filter_map(|l| l.split_whitespace().last())
-        .filter(|s| s.starts_with("fmi3"))
-        .collect();
-    assert_eq!(friction_isolator::fmi3::EXPORTS.len(), 75);
-    for f in friction_isolator::fmi3::EXPORTS {
-        assert!(exported.contains(&f), "{f} is not exported");
+    // Each version's exports are exactly its list.
+    for (prefix, list) in [
+        ("fmi3", &friction_isolator::fmi3::EXPORTS[..]),
+        ("fmi2", &friction_isolator::fmi2::EXPORTS[..]),
+    ] {
+        let exported: Vec<&str> = syms
+            .lines()
+            .filter_map(|l| l.split_whitespace().last())
+            .filter(|s| s.starts_with(prefix))
+            .collect();
+        for f in list {
+            assert!(exported.contains(f), "{f} is not exported");
+        }
+        assert_eq!(exported.len(), list.len(), "{exported:?}");
     }
-    assert_eq!(exported.len(), 75, "{exported:?}");
-    // The FMI 2.0 exports sit beside them in the same binary: exactly its list.
-    let fmi2: Vec<&str> = syms
-        .lines()
-        .filter_map(|l| l.split_whitespace().last())
-        .filter(|s| s.starts_with("fmi2"))
-        .collect();
-    assert_eq!(friction_isolator::fmi2::EXPORTS.len(), 44);
-    for f in friction_isolator::fmi2::EXPORTS {
-        assert!(fmi2.contains(&f), "{f} is not exported");
-    }
-    assert_eq!(fmi2.len(), 44, "{fmi2:?}");
+    assert_eq!(
+        (
+            friction_isolator::fmi3::EXPORTS.len(),
+            friction_isolator::fmi2::EXPORTS.len()
+        ),
+        (75, 44)
+    );
     let ver = unsafe { std::ffi::CStr::from_ptr(fmi().fmi3GetVersion()) };
     assert_eq!(ver.to_str().unwrap(), "3.0");
 }
