@@ -23,6 +23,11 @@ pub trait Real: RealField + Copy + Default + core::fmt::Debug + 'static {
     const INTEGERS: [Self; MAX_TAYLOR_TERMS + 1];
     /// Largest finite value.
     const MAX: Self;
+    /// Fastest rate ρ (1/s) of a system the stepper takes in this type: the Taylor terms of
+    /// its flow, about ‖x‖·ρ^k/k!, stay finite up to one product past the last kept term with
+    /// the state at the parameters' bound ([`crate::params::MAX_MAGNITUDE`]):
+    /// ρ^(TAYLOR_TERMS+1)·MAX_MAGNITUDE/TAYLOR_TERMS! ≤ MAX (checked in the tests below).
+    const MAX_RATE: f64;
     /// Name used by the firmware's Hello message and the CLI.
     const NAME: &'static str;
     fn of(x: f64) -> Self;
@@ -52,6 +57,7 @@ impl Real for f64 {
     const ONE: Self = 1.0;
     const INTEGERS: [Self; MAX_TAYLOR_TERMS + 1] = integers!(f64);
     const MAX: Self = f64::MAX;
+    const MAX_RATE: f64 = 2e16;
     const NAME: &'static str = "f64";
     #[inline]
     fn of(x: f64) -> Self {
@@ -76,6 +82,7 @@ impl Real for f32 {
     const ONE: Self = 1.0;
     const INTEGERS: [Self; MAX_TAYLOR_TERMS + 1] = integers!(f32);
     const MAX: Self = f32::MAX;
+    const MAX_RATE: f64 = 1e3;
     const NAME: &'static str = "f32";
     #[inline]
     fn of(x: f64) -> Self {
@@ -93,3 +100,27 @@ impl Real for f32 {
 
 /// Largest `TAYLOR_TERMS` of any implementation (sizes the stack arrays).
 pub const MAX_TAYLOR_TERMS: usize = 18;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::MAX_MAGNITUDE;
+
+    /// [`Real::MAX_RATE`] keeps the worst Taylor term finite, and is within a factor 2 of the
+    /// fastest rate that does (not needlessly strict).
+    fn check<T: Real>() {
+        // In decades, so that no intermediate overflows.
+        let log_factorial: f64 = (1..=T::TAYLOR_TERMS).map(|k| libm::log10(k as f64)).sum();
+        let worst =
+            |rate: f64| (T::TAYLOR_TERMS + 1) as f64 * libm::log10(rate) + libm::log10(MAX_MAGNITUDE) - log_factorial;
+        let max = libm::log10(T::MAX.as_f64());
+        assert!(worst(T::MAX_RATE) <= max, "{}", T::NAME);
+        assert!(worst(2.0 * T::MAX_RATE) > max, "{}", T::NAME);
+    }
+
+    #[test]
+    fn the_fastest_rate_keeps_the_taylor_terms_finite() {
+        check::<f32>();
+        check::<f64>();
+    }
+}

@@ -162,8 +162,16 @@ impl<T: Real> Simulator<T> {
             return Err(ParamError::BadStep { value: h });
         }
         let continuous = ContinuousSystem::of(params);
+        // Faster, and the series' terms would overflow T (f32: about 1e3 1/s).
+        if !(continuous.rho <= T::MAX_RATE) {
+            return Err(ParamError::TooFastForScalar {
+                rate: continuous.rho,
+                limit: T::MAX_RATE,
+                scalar: T::NAME,
+            });
+        }
         let mut flows = Flows::ZERO;
-        flows.compute::<T>(params, &continuous, h)?;
+        flows.compute(params, &continuous, h)?;
         // Validated and computed: from here on nothing fails.
         self.system.set(params, &continuous);
         self.tables.set(&continuous, &self.system, h, &flows);

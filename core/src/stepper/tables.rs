@@ -4,7 +4,7 @@
 
 use super::{MAX_INTERNAL_STEPS_PER_CALL, MAX_RK4_SUBSTEPS};
 use crate::expm::expm_minus_identity_in_place;
-use crate::params::{FrictionLaw, ParamError, Params, MAX_MAGNITUDE};
+use crate::params::{FrictionLaw, ParamError, Params};
 use crate::scalar::Real;
 #[cfg(feature = "peak-rows")]
 use crate::scalar::MAX_TAYLOR_TERMS;
@@ -67,7 +67,7 @@ impl Flows {
     /// copies of them: the firmware's stack): h is half a radian of the fastest rate (so that
     /// event checks by Hermite cubics and the Taylor series of the flow are both reliable), at
     /// most `max_internal_step`, and divides `h_max` evenly.
-    pub fn compute<T: Real>(&mut self, p: &Params, c: &ContinuousSystem, h_max: f64) -> Result<(), ParamError> {
+    pub fn compute(&mut self, p: &Params, c: &ContinuousSystem, h_max: f64) -> Result<(), ParamError> {
         let h_auto = if c.rho > 0.0 { 0.5 / c.rho } else { f64::INFINITY };
         let mut h = h_max.min(h_auto);
         if p.max_internal_step > 0.0 {
@@ -78,18 +78,6 @@ impl Flows {
             return Err(ParamError::BadStep { value: h_max });
         }
         let h = h_max / steps;
-        // The series' terms reach about ‖x‖·ρ^k/k! before τ^k scales them: with the state at
-        // its bound MAX_MAGNITUDE, the next product of the last term must stay finite in T.
-        let terms = T::TAYLOR_TERMS as f64;
-        let factorial = (1..=T::TAYLOR_TERMS).map(|k| k as f64).product::<f64>();
-        let limit = libm::pow(T::MAX.as_f64() * factorial / MAX_MAGNITUDE, 1.0 / (terms + 1.0));
-        if !(c.rho <= limit) {
-            return Err(ParamError::TooFastForScalar {
-                rate: c.rho,
-                limit,
-                scalar: T::NAME,
-            });
-        }
         let stiffness = smoothed_stiffness(p);
         if p.friction_law != FrictionLaw::Coulomb && !(h * stiffness <= MAX_RK4_SUBSTEPS) {
             return Err(ParamError::TooStiff {
