@@ -279,3 +279,20 @@ fn session_drop_stops_qemu() {
     .unwrap();
     assert!(gone(pid), "QEMU {pid} still running after a failed session");
 }
+
+/// A set the m4f's f32 core refuses (too fast for f32) is refused by the host before QEMU
+/// starts, with the core's whole message; the m7's f64 core runs it.
+#[test]
+fn the_m4f_backend_names_what_its_f32_core_refuses() {
+    use isolator_cli::backend::{qemu::Qemu, Backend};
+    use isolator_cli::scenario::Scenario;
+    let sc = Scenario::new(&["k1=1e9".to_string()], None, None, None).unwrap();
+    let e = Qemu::new(Build::M4F).run(&sc).unwrap_err();
+    let text = format!("{e:#}");
+    assert!(
+        text.contains("qemu-m4f (f32 core)") && text.contains("beyond the 1e3 1/s that f32 arithmetic can step"),
+        "{text}"
+    );
+    let traj = Qemu::new(Build::M7).run(&sc).unwrap();
+    assert!(traj.rows.iter().all(|r| r.iter().all(|v| v.is_finite())));
+}
