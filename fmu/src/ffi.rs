@@ -4,7 +4,7 @@
 //! versions. `fmi2/` and `fmi3/` only convert C arguments and map [`Status`] to their C type.
 
 use crate::instance::{
-    self, states, CallResult, Instance, Kind, Saved, Snapshot, Status, Version, INSTANCE_TAG, SNAPSHOT_TAG,
+    self, CallResult, Instance, Kind, Saved, Snapshot, State, States, Status, Version, INSTANCE_TAG, SNAPSHOT_TAG,
 };
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -50,7 +50,7 @@ pub unsafe fn guarded(
     c: *mut c_void,
     version: Version,
     function: &str,
-    allowed: u32,
+    allowed: States,
     f: impl FnOnce(&mut Instance) -> CallResult,
 ) -> Option<Status> {
     let inst = unsafe { instance(c) }?;
@@ -84,7 +84,7 @@ pub unsafe fn guarded(
                 .map(|s| s.to_string())
                 .or_else(|| panic.downcast_ref::<String>().cloned())
                 .unwrap_or_default();
-            inst.state = states::ERROR;
+            inst.state = State::Error;
             inst.log(
                 Status::Error,
                 "logStatusError",
@@ -240,7 +240,7 @@ pub unsafe fn set_debug_logging(
 
 /// fmiXTerminate.
 pub fn terminate(inst: &mut Instance) -> CallResult {
-    inst.state = states::TERMINATED;
+    inst.state = State::Terminated;
     Ok(())
 }
 

@@ -5,7 +5,7 @@
 
 use crate::model_description::{guid, instantiation_token, LOG_CATEGORIES};
 use crate::variables::{by_vr, Causality, Source, Type, Variability, Variable};
-use isolator_core::{Excitation, Params, Simulator, State};
+use isolator_core::{Excitation, Params, Simulator};
 use serde::{Deserialize, Serialize};
 
 /// Status of a call, the FMI meaning.
@@ -58,28 +58,72 @@ pub fn error<T>(msg: impl Into<String>) -> CallResult<T> {
     Err((Status::Error, msg.into()))
 }
 
-/// States of the FMI co-simulation state machine, as bits so that each function can list
-/// the states it is allowed in.
-pub mod states {
-    pub const INSTANTIATED: u32 = 1 << 0;
-    pub const INITIALIZATION_MODE: u32 = 1 << 1;
-    pub const STEP_COMPLETE: u32 = 1 << 2;
-    pub const TERMINATED: u32 = 1 << 3;
+/// A state of the FMI co-simulation state machine.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum State {
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    Terminated,
     /// After a failure that may have left the instance inconsistent (a caught panic):
     /// only reading, reset and free are allowed.
-    pub const ERROR: u32 = 1 << 4;
-    pub const ANY: u32 = INSTANTIATED | INITIALIZATION_MODE | STEP_COMPLETE | TERMINATED | ERROR;
+    Error,
+}
 
-    /// Name of a single state, for the log.
-    pub fn name(s: u32) -> &'static str {
-        match s {
-            INSTANTIATED => "Instantiated",
-            INITIALIZATION_MODE => "InitializationMode",
-            STEP_COMPLETE => "StepComplete",
-            TERMINATED => "Terminated",
-            ERROR => "Error",
-            _ => "?",
+impl State {
+    /// Every state, in the order of the state machine (and of the log's lists).
+    pub const ALL: [State; 5] = [
+        State::Instantiated,
+        State::InitializationMode,
+        State::StepComplete,
+        State::Terminated,
+        State::Error,
+    ];
+
+    /// The name of the state in the log.
+    pub fn name(self) -> &'static str {
+        match self {
+            State::Instantiated => "Instantiated",
+            State::InitializationMode => "InitializationMode",
+            State::StepComplete => "StepComplete",
+            State::Terminated => "Terminated",
+            State::Error => "Error",
         }
+    }
+}
+
+impl std::fmt::Display for State {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A set of [`State`]s: those a function is allowed in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct States(u8);
+
+impl States {
+    pub const ANY: States = States::of(&State::ALL);
+
+    /// The set of `states`: `States::of(&[State::Instantiated, State::InitializationMode])`.
+    pub const fn of(states: &[State]) -> States {
+        let mut bits = 0;
+        let mut i = 0;
+        while i < states.len() {
+            bits |= 1 << states[i] as u8;
+            i += 1;
+        }
+        States(bits)
+    }
+
+    pub const fn contains(self, s: State) -> bool {
+        self.0 & (1 << s as u8) != 0
+    }
+}
+
+impl From<State> for States {
+    fn from(s: State) -> States {
+        States::of(&[s])
     }
 }
 
@@ -106,7 +150,7 @@ pub struct Instance {
     log: LogFn,
     /// Debug-logging categories switched on (indices into [`LOG_CATEGORIES`]).
     debug: [bool; LOG_CATEGORIES.len()],
-    pub state: u32,
+    pub state: State,
     setup: Setup,
     /// The running simulator: built on first need, dropped when a fixed parameter changes.
     sim: Option<Simulator<f64>>,
@@ -151,7 +195,7 @@ impl Default for Setup {
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Saved {
     pub setup: Setup,
-    pub sim: Option<State<f64>>,
+    pub sim: Option<isolator_core::State<f64>>,
 }
 
 /// A saved FMU state (fmi2FMUstate points at one).
@@ -176,7 +220,7 @@ struct Serialized {
 const FALLBACK_STEP: f64 = crate::model_description::DEFAULT_EXPERIMENT.2;
 
 /// A simulator for `setup` at rest (held input applied), or in `state`.
-fn build(setup: &Setup, state: Option<&State<f64>>) -> CallResult<Simulator<f64>> {
+fn build(setup: &Setup, state: Option<&isolator_core::State<f64>>) -> CallResult<Simulator<f64>> {
     let h = setup.h.unwrap_or(FALLBACK_STEP);
     let mut sim = Simulator::<f64>::new(&setup.params, h).map_err(|e| (Status::Error, e.to_string()))?;
     if setup.params.excitation == Excitation::External {
@@ -203,7 +247,7 @@ impl Instance {
             early_return_allowed: false,
             log,
             debug: [false; LOG_CATEGORIES.len()],
-            state: states::INSTANTIATED,
+            state: State::Instantiated,
             setup: Setup::default(),
             sim: None,
             snapshots: vec![],
@@ -260,15 +304,16 @@ impl Instance {
     }
 
     /// Checks that the call `function` is allowed in the current state.
-    pub fn check_state(&self, function: &str, allowed: u32) -> CallResult {
-        if self.state & allowed == 0 {
-            let names: Vec<&str> = (0..5)
-                .filter(|bit| allowed & (1 << bit) != 0)
-                .map(|bit| states::name(1 << bit))
+    pub fn check_state(&self, function: &str, allowed: States) -> CallResult {
+        if !allowed.contains(self.state) {
+            let names: Vec<&str> = State::ALL
+                .iter()
+                .filter(|s| allowed.contains(**s))
+                .map(|s| s.name())
                 .collect();
             return error(format!(
                 "{function}: illegal call sequence: the instance is in state {}, allowed only in {}",
-                states::name(self.state),
+                self.state,
                 names.join(", ")
             ));
         }
@@ -279,7 +324,7 @@ impl Instance {
     pub fn reset(&mut self) {
         self.setup = Setup::default();
         self.sim = None;
-        self.state = states::INSTANTIATED;
+        self.state = State::Instantiated;
     }
 
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> CallResult {
@@ -297,14 +342,14 @@ impl Instance {
     }
 
     pub fn enter_initialization(&mut self) -> CallResult {
-        self.state = states::INITIALIZATION_MODE;
+        self.state = State::InitializationMode;
         Ok(())
     }
 
     /// Initialization ends only if the parameters are valid (the simulator builds).
     pub fn exit_initialization(&mut self) -> CallResult {
         self.simulator()?;
-        self.state = states::STEP_COMPLETE;
+        self.state = State::StepComplete;
         Ok(())
     }
 
@@ -353,7 +398,7 @@ impl Instance {
     /// Writes variables; all are checked before any changes (all or nothing).
     pub fn set_many(&mut self, vrs: &[u32], values: &[f64], kind: Kind) -> CallResult {
         let mut setup = self.setup.clone();
-        let running = self.state & (states::STEP_COMPLETE | states::TERMINATED) != 0;
+        let running = matches!(self.state, State::StepComplete | State::Terminated);
         let mut fixed_changed = false;
         let mut input_changed = false;
         for (vr, value) in vrs.iter().zip(values.iter()) {
@@ -365,8 +410,7 @@ impl Instance {
                         return error(format!(
                             "parameter `{}` is fixed: it can be set only before initialization ends \
                              (the instance is in state {})",
-                            var.name,
-                            states::name(self.state)
+                            var.name, self.state
                         ));
                     }
                     setup.early_return = *value != 0.0;
@@ -376,8 +420,7 @@ impl Instance {
                         return error(format!(
                             "parameter `{}` is fixed: it can be set only before initialization ends \
                              (the instance is in state {}); only `F` is tunable during a run",
-                            var.name,
-                            states::name(self.state)
+                            var.name, self.state
                         ));
                     }
                     setup
@@ -525,7 +568,7 @@ impl Instance {
 
     /// Restores an FMU state (checked like deserialized bytes; nothing changes on error).
     pub fn restore(&mut self, saved: &Saved) -> CallResult {
-        let running = self.state & (states::STEP_COMPLETE | states::TERMINATED) != 0;
+        let running = matches!(self.state, State::StepComplete | State::Terminated);
         let sim = match &saved.sim {
             Some(s) => Some(build(&saved.setup, Some(s))?),
             None if running => return error(
@@ -660,6 +703,14 @@ mod tests {
 
     fn inst() -> Instance {
         Instance::new("t".into(), Box::new(|_, _, _| {}), Version::Fmi2)
+    }
+
+    #[test]
+    fn state_sets() {
+        let s = States::of(&[State::Instantiated, State::Error]);
+        assert!(s.contains(State::Error) && s.contains(State::Instantiated) && !s.contains(State::StepComplete));
+        assert!(State::ALL.iter().all(|x| States::ANY.contains(*x)));
+        assert_eq!(States::from(State::Terminated), States::of(&[State::Terminated]));
     }
 
     #[test]

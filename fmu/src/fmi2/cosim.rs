@@ -2,7 +2,7 @@
 
 use super::values::SET;
 use super::*;
-use crate::instance::states::{ERROR, STEP_COMPLETE, TERMINATED};
+use crate::instance::State::{Error, StepComplete, Terminated};
 
 /// # Safety
 /// `c` from fmi2Instantiate; `vr`, `order` and `value` hold `nvr` elements.
@@ -37,7 +37,7 @@ pub unsafe extern "C" fn fmi2DoStep(
     _no_set_fmu_state_prior: fmi2Boolean,
 ) -> fmi2Status {
     unsafe {
-        call(c, "fmi2DoStep", STEP_COMPLETE, |inst| {
+        call(c, "fmi2DoStep", StepComplete, |inst| {
             let r = inst.do_step(current_communication_point, communication_step_size)?;
             ffi::log_step_events(inst, current_communication_point, r.events, false);
             Ok(())
@@ -45,7 +45,7 @@ pub unsafe extern "C" fn fmi2DoStep(
     }
 }
 
-const STATUS: u32 = STEP_COMPLETE | TERMINATED | ERROR;
+const STATUS: States = States::of(&[StepComplete, Terminated, Error]);
 
 /// # Safety
 /// `c` from fmi2Instantiate; `value` writable.

@@ -24,7 +24,7 @@ pub use unsupported::*;
 pub use values::*;
 
 use crate::ffi::{self, cstring, free_instance, guarded, slice, slice_mut, str_arg};
-use crate::instance::{self, states, CallResult, Instance, Kind, Status, Version};
+use crate::instance::{self, CallResult, Instance, Kind, State, States, Status, Version};
 use crate::model_description::guid;
 use fmi_sys::fmi2::*;
 use std::ffi::{c_char, CString};
@@ -73,16 +73,16 @@ impl CLogger {
 unsafe fn call(
     c: fmi2Component,
     function: &str,
-    allowed: u32,
+    allowed: impl Into<States>,
     f: impl FnOnce(&mut Instance) -> CallResult,
 ) -> fmi2Status {
-    unsafe { guarded(c, Version::Fmi2, function, allowed, f) }.map_or(fmi2Status_fmi2Error, status)
+    unsafe { guarded(c, Version::Fmi2, function, allowed.into(), f) }.map_or(fmi2Status_fmi2Error, status)
 }
 
 /// A function that does not apply to this FMU: logs why and returns fmi2Error.
 unsafe fn not_applicable(c: fmi2Component, function: &str, why: &str) -> fmi2Status {
     unsafe {
-        call(c, function, states::ANY, |_| {
+        call(c, function, States::ANY, |_| {
             instance::error(format!("not supported: {why}"))
         })
     }
@@ -111,7 +111,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     categories: *const fmi2String,
 ) -> fmi2Status {
     unsafe {
-        call(c, "fmi2SetDebugLogging", states::ANY, |inst| {
+        call(c, "fmi2SetDebugLogging", States::ANY, |inst| {
             ffi::set_debug_logging(inst, logging_on != 0, n, categories)
         })
     }
@@ -207,7 +207,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     stop_time: fmi2Real,
 ) -> fmi2Status {
     unsafe {
-        call(c, "fmi2SetupExperiment", states::INSTANTIATED, |inst| {
+        call(c, "fmi2SetupExperiment", State::Instantiated, |inst| {
             // The stepper is exact: a tolerance has nothing to control.
             inst.setup_experiment(start_time, (stop_time_defined != 0).then_some(stop_time))
         })
@@ -219,7 +219,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
     unsafe {
-        call(c, "fmi2EnterInitializationMode", states::INSTANTIATED, |i| {
+        call(c, "fmi2EnterInitializationMode", State::Instantiated, |i| {
             i.enter_initialization()
         })
     }
@@ -230,7 +230,7 @@ pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2St
 #[no_mangle]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
     unsafe {
-        call(c, "fmi2ExitInitializationMode", states::INITIALIZATION_MODE, |i| {
+        call(c, "fmi2ExitInitializationMode", State::InitializationMode, |i| {
             i.exit_initialization()
         })
     }
@@ -240,12 +240,12 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Sta
 /// `c` from fmi2Instantiate.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
-    unsafe { call(c, "fmi2Terminate", states::STEP_COMPLETE, ffi::terminate) }
+    unsafe { call(c, "fmi2Terminate", State::StepComplete, ffi::terminate) }
 }
 
 /// # Safety
 /// `c` from fmi2Instantiate.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
-    unsafe { call(c, "fmi2Reset", states::ANY, ffi::reset) }
+    unsafe { call(c, "fmi2Reset", States::ANY, ffi::reset) }
 }

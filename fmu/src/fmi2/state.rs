@@ -1,10 +1,10 @@
 //! The six FMU-state functions; their bodies are shared with FMI 3.0 in [`crate::ffi`].
 
 use super::*;
-use crate::instance::states::{ANY, INITIALIZATION_MODE, INSTANTIATED, STEP_COMPLETE, TERMINATED};
+use crate::instance::State::{InitializationMode, Instantiated, StepComplete, Terminated};
 
-const STATE_GET: u32 = ANY;
-const STATE_SET: u32 = INSTANTIATED | INITIALIZATION_MODE | STEP_COMPLETE | TERMINATED;
+const STATE_GET: States = States::ANY;
+const STATE_SET: States = States::of(&[Instantiated, InitializationMode, StepComplete, Terminated]);
 
 /// # Safety
 /// `c` from fmi2Instantiate; `state` points at a slot that is NULL or holds one of our states.
@@ -24,7 +24,7 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) 
 /// `c` from fmi2Instantiate; `state` points at a slot that is NULL or holds one of our states.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    unsafe { call(c, "fmi2FreeFMUstate", ANY, |inst| ffi::free_state(inst, state)) }
+    unsafe { call(c, "fmi2FreeFMUstate", States::ANY, |inst| ffi::free_state(inst, state)) }
 }
 
 /// # Safety

@@ -2,10 +2,10 @@
 
 use super::*;
 use crate::ffi::no_such_type;
-use crate::instance::states::{ERROR, INITIALIZATION_MODE, INSTANTIATED, STEP_COMPLETE, TERMINATED};
+use crate::instance::State::{Error, InitializationMode, Instantiated, StepComplete, Terminated};
 
-pub(super) const GET: u32 = INITIALIZATION_MODE | STEP_COMPLETE | TERMINATED | ERROR;
-pub(super) const SET: u32 = INSTANTIATED | INITIALIZATION_MODE | STEP_COMPLETE;
+pub(super) const GET: States = States::of(&[InitializationMode, StepComplete, Terminated, Error]);
+pub(super) const SET: States = States::of(&[Instantiated, InitializationMode, StepComplete]);
 
 /// # Safety
 /// `c` from fmi2Instantiate; `vr` and `value` hold `nvr` elements.

@@ -1,7 +1,7 @@
 //! Co-simulation: fmi3DoStep, with early return at stick-slip transitions.
 
 use super::*;
-use crate::instance::states::STEP_COMPLETE;
+use crate::instance::State::StepComplete;
 
 /// # Safety
 /// `c` from fmi3InstantiateCoSimulation; the four result pointers writable.
@@ -17,7 +17,7 @@ pub unsafe extern "C" fn fmi3DoStep(
     last_successful_time: *mut fmi3Float64,
 ) -> fmi3Status {
     unsafe {
-        call(c, "fmi3DoStep", STEP_COMPLETE, |inst| {
+        call(c, "fmi3DoStep", StepComplete, |inst| {
             for (p, what) in [
                 (event_handling_needed.is_null(), "eventHandlingNeeded"),
                 (terminate_simulation.is_null(), "terminateSimulation"),

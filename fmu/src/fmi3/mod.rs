@@ -24,7 +24,7 @@ pub use unsupported::*;
 pub use values::*;
 
 use crate::ffi::{self, cstring, free_instance, guarded, slice, slice_mut, str_arg};
-use crate::instance::{self, states, CallResult, Instance, Kind, Status, Version};
+use crate::instance::{self, CallResult, Instance, Kind, State, States, Status, Version};
 use crate::model_description::instantiation_token;
 use fmi_sys::fmi3::*;
 use std::ffi::c_char;
@@ -63,16 +63,16 @@ impl CLogger {
 unsafe fn call(
     c: fmi3Instance,
     function: &str,
-    allowed: u32,
+    allowed: impl Into<States>,
     f: impl FnOnce(&mut Instance) -> CallResult,
 ) -> fmi3Status {
-    unsafe { guarded(c, Version::Fmi3, function, allowed, f) }.map_or(fmi3Status_fmi3Error, status)
+    unsafe { guarded(c, Version::Fmi3, function, allowed.into(), f) }.map_or(fmi3Status_fmi3Error, status)
 }
 
 /// A function that does not apply to this FMU: logs why and returns fmi3Error.
 unsafe fn not_applicable(c: fmi3Instance, function: &str, why: &str) -> fmi3Status {
     unsafe {
-        call(c, function, states::ANY, |_| {
+        call(c, function, States::ANY, |_| {
             instance::error(format!("not supported: {why}"))
         })
     }
@@ -101,7 +101,7 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
     categories: *const fmi3String,
 ) -> fmi3Status {
     unsafe {
-        call(c, "fmi3SetDebugLogging", states::ANY, |inst| {
+        call(c, "fmi3SetDebugLogging", States::ANY, |inst| {
             ffi::set_debug_logging(inst, logging_on, n, categories)
         })
     }
@@ -233,7 +233,7 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
     stop_time: fmi3Float64,
 ) -> fmi3Status {
     unsafe {
-        call(c, "fmi3EnterInitializationMode", states::INSTANTIATED, |inst| {
+        call(c, "fmi3EnterInitializationMode", State::Instantiated, |inst| {
             // The stepper is exact: a tolerance has nothing to control.
             inst.setup_experiment(start_time, stop_time_defined.then_some(stop_time))?;
             inst.enter_initialization()
@@ -246,7 +246,7 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
 #[no_mangle]
 pub unsafe extern "C" fn fmi3ExitInitializationMode(c: fmi3Instance) -> fmi3Status {
     unsafe {
-        call(c, "fmi3ExitInitializationMode", states::INITIALIZATION_MODE, |i| {
+        call(c, "fmi3ExitInitializationMode", State::InitializationMode, |i| {
             i.exit_initialization()
         })
     }
@@ -257,12 +257,12 @@ pub unsafe extern "C" fn fmi3ExitInitializationMode(c: fmi3Instance) -> fmi3Stat
 /// `c` from fmi3InstantiateCoSimulation.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3Terminate(c: fmi3Instance) -> fmi3Status {
-    unsafe { call(c, "fmi3Terminate", states::STEP_COMPLETE, ffi::terminate) }
+    unsafe { call(c, "fmi3Terminate", State::StepComplete, ffi::terminate) }
 }
 
 /// # Safety
 /// `c` from fmi3InstantiateCoSimulation.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3Reset(c: fmi3Instance) -> fmi3Status {
-    unsafe { call(c, "fmi3Reset", states::ANY, ffi::reset) }
+    unsafe { call(c, "fmi3Reset", States::ANY, ffi::reset) }
 }

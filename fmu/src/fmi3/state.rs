@@ -1,10 +1,10 @@
 //! The six FMU-state functions; their bodies are shared with FMI 2.0 in [`crate::ffi`].
 
 use super::*;
-use crate::instance::states::{ANY, INITIALIZATION_MODE, INSTANTIATED, STEP_COMPLETE, TERMINATED};
+use crate::instance::State::{InitializationMode, Instantiated, StepComplete, Terminated};
 
-const STATE_GET: u32 = ANY;
-const STATE_SET: u32 = INSTANTIATED | INITIALIZATION_MODE | STEP_COMPLETE | TERMINATED;
+const STATE_GET: States = States::ANY;
+const STATE_SET: States = States::of(&[Instantiated, InitializationMode, StepComplete, Terminated]);
 
 /// # Safety
 /// `c` from fmi3InstantiateCoSimulation; `state` points at a slot (NULL or one of our states).
@@ -24,7 +24,7 @@ pub unsafe extern "C" fn fmi3SetFMUState(c: fmi3Instance, state: fmi3FMUState) -
 /// `c` from fmi3InstantiateCoSimulation; `state` points at a slot (NULL or one of our states).
 #[no_mangle]
 pub unsafe extern "C" fn fmi3FreeFMUState(c: fmi3Instance, state: *mut fmi3FMUState) -> fmi3Status {
-    unsafe { call(c, "fmi3FreeFMUState", ANY, |inst| ffi::free_state(inst, state)) }
+    unsafe { call(c, "fmi3FreeFMUState", States::ANY, |inst| ffi::free_state(inst, state)) }
 }
 
 /// # Safety

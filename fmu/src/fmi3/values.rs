@@ -3,10 +3,10 @@
 
 use super::*;
 use crate::ffi::no_such_type;
-use crate::instance::states::{ERROR, INITIALIZATION_MODE, INSTANTIATED, STEP_COMPLETE, TERMINATED};
+use crate::instance::State::{Error, InitializationMode, Instantiated, StepComplete, Terminated};
 
-const GET: u32 = INITIALIZATION_MODE | STEP_COMPLETE | TERMINATED | ERROR;
-const SET: u32 = INSTANTIATED | INITIALIZATION_MODE | STEP_COMPLETE;
+const GET: States = States::of(&[InitializationMode, StepComplete, Terminated, Error]);
+const SET: States = States::of(&[Instantiated, InitializationMode, StepComplete]);
 
 /// Checks that `n_values` matches the scalar value references.
 fn check_n(nvr: usize, n_values: usize) -> CallResult {
