@@ -102,10 +102,8 @@ fn main() {
 
 /// The importer's logger: counts the messages in the instanceEnvironment (a `usize`).
 unsafe extern "C" fn count_log(
-    env: fmi_sys::fmi3::fmi3InstanceEnvironment,
-    _status: fmi_sys::fmi3::fmi3Status,
-    _category: fmi_sys::fmi3::fmi3String,
-    _message: fmi_sys::fmi3::fmi3String,
+    env: fmi_sys::fmi3::fmi3InstanceEnvironment, _status: fmi_sys::fmi3::fmi3Status,
+    _category: fmi_sys::fmi3::fmi3String, _message: fmi_sys::fmi3::fmi3String,
 ) {
     // SAFETY: the environment is the &mut usize passed at instantiation.
     unsafe { *(env as *mut usize) += 1 };

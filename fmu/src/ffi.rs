@@ -3,6 +3,7 @@
 //! arguments, FMU state snapshots, and the bodies of the functions that are the same in both
 //! versions. `fmi2/` and `fmi3/` only convert C arguments and map [`Status`] to their C type.
 
+use crate::instance::State::{Error, InitializationMode, Instantiated, StepComplete, Terminated};
 use crate::instance::{
     self, CallResult, Instance, Kind, Saved, Snapshot, State, States, Status, Version, INSTANCE_TAG, SNAPSHOT_TAG,
 };
@@ -47,11 +48,7 @@ pub unsafe fn instance<'a>(c: *mut c_void) -> Option<&'a mut Instance> {
 /// # Safety
 /// As [`instance()`].
 pub unsafe fn guarded(
-    c: *mut c_void,
-    version: Version,
-    function: &str,
-    allowed: States,
-    f: impl FnOnce(&mut Instance) -> CallResult,
+    c: *mut c_void, version: Version, function: &str, allowed: States, f: impl FnOnce(&mut Instance) -> CallResult,
 ) -> Option<Status> {
     let inst = unsafe { instance(c) }?;
     if inst.logging("logCalls") {
@@ -214,6 +211,16 @@ pub fn no_such_type(inst: &Instance, vr: &[u32], ty: &str) -> CallResult {
     }
 }
 
+/// The failure of a function that does not apply to this FMU.
+pub fn not_supported(why: &str) -> CallResult {
+    instance::error(format!("not supported: {why}"))
+}
+
+/// The states the value and FMU-state functions are allowed in (the same in FMI 2.0 and 3.0).
+pub const GET: States = States::of(&[InitializationMode, StepComplete, Terminated, Error]);
+pub const SET: States = States::of(&[Instantiated, InitializationMode, StepComplete]);
+pub const STATE_SET: States = States::of(&[Instantiated, InitializationMode, StepComplete, Terminated]);
+
 // ---------------------------------------------------------------------------------------------
 // Bodies shared by both versions (each export calls one of these through its `call`)
 
@@ -222,10 +229,7 @@ pub fn no_such_type(inst: &Instance, vr: &[u32], ty: &str) -> CallResult {
 /// # Safety
 /// `categories` is NULL or holds `n` C strings.
 pub unsafe fn set_debug_logging(
-    inst: &mut Instance,
-    on: bool,
-    n: usize,
-    categories: *const *const c_char,
+    inst: &mut Instance, on: bool, n: usize, categories: *const *const c_char,
 ) -> CallResult {
     let list = unsafe { slice(categories, n, "categories") }?;
     let mut names = vec![];
@@ -343,10 +347,7 @@ pub unsafe fn serialize_into(inst: &mut Instance, state: *mut c_void, bytes: *mu
 /// # Safety
 /// `bytes` is NULL or holds `size` bytes; `state` as in [`get_state`].
 pub unsafe fn deserialize_into(
-    inst: &mut Instance,
-    bytes: *const u8,
-    size: usize,
-    state: *mut *mut c_void,
+    inst: &mut Instance, bytes: *const u8, size: usize, state: *mut *mut c_void,
 ) -> CallResult {
     if state.is_null() {
         return instance::error(format!("the {} pointer is NULL", state_word(inst)));
@@ -367,16 +368,27 @@ macro_rules! exports {
 }
 pub(crate) use exports;
 
-/// Exports that do not apply to this FMU: each logs why (through its module's `not_applicable`)
-/// and returns the version's Error status. `fmi3SetTime(c: fmi3Instance, _time: fmi3Float64) -> fmi3Status => NOT_ME;`
-macro_rules! not_applicable_fns {
-    ($($f:ident($c:ident: $ct:ty $(, $a:ident: $at:ty)* $(,)?) -> $ret:ty => $why:expr;)*) => {$(
+/// Guarded exports, each written with its C name and signature, the states it is allowed in and its body (a
+/// function or closure of the instance, run through the module's `call`):
+/// `fn fmi3Reset(c: fmi3Instance) -> fmi3Status [States::ANY] ffi::reset;`
+macro_rules! guarded_fns {
+    ($(fn $f:ident($c:ident: $ct:ty $(, $a:ident: $at:ty)* $(,)?) -> $ret:ident [$allowed:expr] $body:expr;)*) => {$(
         /// # Safety
-        /// Any pointer; only logged.
+        /// As the FMI standard says: `c` from this version's instantiate function, array arguments NULL (when
+        /// empty) or of the announced length, result pointers writable. Each pointer is checked as far as possible.
         #[no_mangle]
         pub unsafe extern "C" fn $f($c: $ct $(, $a: $at)*) -> $ret {
-            unsafe { not_applicable($c, stringify!($f), $why) }
+            unsafe { call($c, stringify!($f), $allowed, $body) }
         }
     )*};
+}
+pub(crate) use guarded_fns;
+
+/// Exports that do not apply to this FMU: each logs why and returns the version's Error status, in any state.
+/// `fn fmi3SetTime(c: fmi3Instance, _time: fmi3Float64) -> fmi3Status => NOT_ME;`
+macro_rules! not_applicable_fns {
+    ($(fn $f:ident($($a:ident: $at:ty),* $(,)?) -> $ret:ident => $why:expr;)*) => {
+        $crate::ffi::guarded_fns! {$(fn $f($($a: $at),*) -> $ret [$crate::instance::States::ANY] |_| $crate::ffi::not_supported($why);)*}
+    };
 }
 pub(crate) use not_applicable_fns;

@@ -23,8 +23,9 @@ pub use state::*;
 pub use unsupported::*;
 pub use values::*;
 
-use crate::ffi::{self, cstring, free_instance, guarded, slice, slice_mut, str_arg};
-use crate::instance::{self, CallResult, Instance, Kind, State, States, Status, Version};
+use crate::ffi::{self, cstring, free_instance, guarded, guarded_fns, slice, slice_mut, str_arg};
+use crate::instance::State::{InitializationMode, Instantiated, StepComplete};
+use crate::instance::{self, CallResult, Instance, Kind, States, Status, Version};
 use crate::model_description::guid;
 use fmi_sys::fmi2::*;
 use std::ffi::{c_char, CString};
@@ -71,21 +72,9 @@ impl CLogger {
 
 /// The one guarded call path of [`crate::ffi::guarded`], with the FMI 2.0 status.
 unsafe fn call(
-    c: fmi2Component,
-    function: &str,
-    allowed: impl Into<States>,
-    f: impl FnOnce(&mut Instance) -> CallResult,
+    c: fmi2Component, function: &str, allowed: impl Into<States>, f: impl FnOnce(&mut Instance) -> CallResult,
 ) -> fmi2Status {
     unsafe { guarded(c, Version::Fmi2, function, allowed.into(), f) }.map_or(fmi2Status_fmi2Error, status)
-}
-
-/// A function that does not apply to this FMU: logs why and returns fmi2Error.
-unsafe fn not_applicable(c: fmi2Component, function: &str, why: &str) -> fmi2Status {
-    unsafe {
-        call(c, function, States::ANY, |_| {
-            instance::error(format!("not supported: {why}"))
-        })
-    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -101,20 +90,9 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
     fmi2Version.as_ptr() as *const c_char
 }
 
-/// # Safety
-/// `c` from fmi2Instantiate; `categories` holds `n` C strings.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetDebugLogging(
-    c: fmi2Component,
-    logging_on: fmi2Boolean,
-    n: usize,
-    categories: *const fmi2String,
-) -> fmi2Status {
-    unsafe {
-        call(c, "fmi2SetDebugLogging", States::ANY, |inst| {
-            ffi::set_debug_logging(inst, logging_on != 0, n, categories)
-        })
-    }
+guarded_fns! {
+    fn fmi2SetDebugLogging(c: fmi2Component, on: fmi2Boolean, n: usize, categories: *const fmi2String) -> fmi2Status
+        [States::ANY] |i| ffi::set_debug_logging(i, on != 0, n, categories);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -124,13 +102,8 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 /// Arguments as in FMI 2.0; NULL pointers are answered with NULL and, if possible, a log line.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Instantiate(
-    instance_name: fmi2String,
-    fmu_type: fmi2Type,
-    fmu_guid: fmi2String,
-    _fmu_resource_location: fmi2String,
-    functions: *const fmi2CallbackFunctions,
-    _visible: fmi2Boolean,
-    logging_on: fmi2Boolean,
+    instance_name: fmi2String, fmu_type: fmi2Type, fmu_guid: fmi2String, _fmu_resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions, _visible: fmi2Boolean, logging_on: fmi2Boolean,
 ) -> fmi2Component {
     let r = catch_unwind(AssertUnwindSafe(|| {
         if functions.is_null() {
@@ -195,57 +168,13 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
 // ---------------------------------------------------------------------------------------------
 // Initialization, termination, reset
 
-/// # Safety
-/// `c` from fmi2Instantiate.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetupExperiment(
-    c: fmi2Component,
-    _tolerance_defined: fmi2Boolean,
-    _tolerance: fmi2Real,
-    start_time: fmi2Real,
-    stop_time_defined: fmi2Boolean,
-    stop_time: fmi2Real,
-) -> fmi2Status {
-    unsafe {
-        call(c, "fmi2SetupExperiment", State::Instantiated, |inst| {
-            // The stepper is exact: a tolerance has nothing to control.
-            inst.setup_experiment(start_time, (stop_time_defined != 0).then_some(stop_time))
-        })
-    }
-}
-
-/// # Safety
-/// `c` from fmi2Instantiate.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
-    unsafe {
-        call(c, "fmi2EnterInitializationMode", State::Instantiated, |i| {
-            i.enter_initialization()
-        })
-    }
-}
-
-/// # Safety
-/// `c` from fmi2Instantiate.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
-    unsafe {
-        call(c, "fmi2ExitInitializationMode", State::InitializationMode, |i| {
-            i.exit_initialization()
-        })
-    }
-}
-
-/// # Safety
-/// `c` from fmi2Instantiate.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
-    unsafe { call(c, "fmi2Terminate", State::StepComplete, ffi::terminate) }
-}
-
-/// # Safety
-/// `c` from fmi2Instantiate.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
-    unsafe { call(c, "fmi2Reset", States::ANY, ffi::reset) }
+guarded_fns! {
+    fn fmi2SetupExperiment(c: fmi2Component, _tolerance_defined: fmi2Boolean, _tolerance: fmi2Real, start: fmi2Real,
+        stop_defined: fmi2Boolean, stop: fmi2Real) -> fmi2Status
+        // The stepper is exact: a tolerance has nothing to control.
+        [Instantiated] |i| i.setup_experiment(start, (stop_defined != 0).then_some(stop));
+    fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status [Instantiated] Instance::enter_initialization;
+    fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status [InitializationMode] Instance::exit_initialization;
+    fn fmi2Terminate(c: fmi2Component) -> fmi2Status [StepComplete] ffi::terminate;
+    fn fmi2Reset(c: fmi2Component) -> fmi2Status [States::ANY] ffi::reset;
 }

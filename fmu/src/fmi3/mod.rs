@@ -23,8 +23,9 @@ pub use state::*;
 pub use unsupported::*;
 pub use values::*;
 
-use crate::ffi::{self, cstring, free_instance, guarded, slice, slice_mut, str_arg};
-use crate::instance::{self, CallResult, Instance, Kind, State, States, Status, Version};
+use crate::ffi::{self, cstring, free_instance, guarded, guarded_fns, slice, slice_mut, str_arg};
+use crate::instance::State::{InitializationMode, Instantiated, StepComplete};
+use crate::instance::{self, CallResult, Instance, Kind, States, Status, Version};
 use crate::model_description::instantiation_token;
 use fmi_sys::fmi3::*;
 use std::ffi::c_char;
@@ -61,21 +62,9 @@ impl CLogger {
 
 /// The guarded call path of [`crate::ffi::guarded`], with the FMI 3.0 status.
 unsafe fn call(
-    c: fmi3Instance,
-    function: &str,
-    allowed: impl Into<States>,
-    f: impl FnOnce(&mut Instance) -> CallResult,
+    c: fmi3Instance, function: &str, allowed: impl Into<States>, f: impl FnOnce(&mut Instance) -> CallResult,
 ) -> fmi3Status {
     unsafe { guarded(c, Version::Fmi3, function, allowed.into(), f) }.map_or(fmi3Status_fmi3Error, status)
-}
-
-/// A function that does not apply to this FMU: logs why and returns fmi3Error.
-unsafe fn not_applicable(c: fmi3Instance, function: &str, why: &str) -> fmi3Status {
-    unsafe {
-        call(c, function, States::ANY, |_| {
-            instance::error(format!("not supported: {why}"))
-        })
-    }
 }
 
 const NOT_SE: &str = "this FMU is co-simulation only (no ScheduledExecution element)";
@@ -91,20 +80,9 @@ pub extern "C" fn fmi3GetVersion() -> *const c_char {
     fmi3Version.as_ptr() as *const c_char
 }
 
-/// # Safety
-/// `c` from fmi3InstantiateCoSimulation; `categories` holds `n` C strings.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetDebugLogging(
-    c: fmi3Instance,
-    logging_on: fmi3Boolean,
-    n: usize,
-    categories: *const fmi3String,
-) -> fmi3Status {
-    unsafe {
-        call(c, "fmi3SetDebugLogging", States::ANY, |inst| {
-            ffi::set_debug_logging(inst, logging_on, n, categories)
-        })
-    }
+guarded_fns! {
+    fn fmi3SetDebugLogging(c: fmi3Instance, on: fmi3Boolean, n: usize, categories: *const fmi3String) -> fmi3Status
+        [States::ANY] |i| ffi::set_debug_logging(i, on, n, categories);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -122,13 +100,8 @@ fn refuse(logger: fmi3LogMessageCallback, env: fmi3InstanceEnvironment, function
 /// Only logged.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3InstantiateModelExchange(
-    _instance_name: fmi3String,
-    _token: fmi3String,
-    _resource_path: fmi3String,
-    _visible: fmi3Boolean,
-    _logging_on: fmi3Boolean,
-    env: fmi3InstanceEnvironment,
-    log_message: fmi3LogMessageCallback,
+    _instance_name: fmi3String, _token: fmi3String, _resource_path: fmi3String, _visible: fmi3Boolean,
+    _logging_on: fmi3Boolean, env: fmi3InstanceEnvironment, log_message: fmi3LogMessageCallback,
 ) -> fmi3Instance {
     catch_unwind(|| refuse(log_message, env, "fmi3InstantiateModelExchange", NOT_ME)).unwrap_or(std::ptr::null_mut())
 }
@@ -137,17 +110,10 @@ pub unsafe extern "C" fn fmi3InstantiateModelExchange(
 /// Arguments as in FMI 3.0; a NULL resourcePath and a NULL logMessage are accepted.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
-    instance_name: fmi3String,
-    token: fmi3String,
-    _resource_path: fmi3String,
-    _visible: fmi3Boolean,
-    logging_on: fmi3Boolean,
-    event_mode_used: fmi3Boolean,
-    early_return_allowed: fmi3Boolean,
-    _required_intermediate_variables: *const fmi3ValueReference,
-    n_required_intermediate_variables: usize,
-    env: fmi3InstanceEnvironment,
-    log_message: fmi3LogMessageCallback,
+    instance_name: fmi3String, token: fmi3String, _resource_path: fmi3String, _visible: fmi3Boolean,
+    logging_on: fmi3Boolean, event_mode_used: fmi3Boolean, early_return_allowed: fmi3Boolean,
+    _required_intermediate_variables: *const fmi3ValueReference, n_required_intermediate_variables: usize,
+    env: fmi3InstanceEnvironment, log_message: fmi3LogMessageCallback,
     _intermediate_update: fmi3IntermediateUpdateCallback,
 ) -> fmi3Instance {
     let r = catch_unwind(AssertUnwindSafe(|| {
@@ -196,16 +162,9 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
 /// Only logged.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
-    _instance_name: fmi3String,
-    _token: fmi3String,
-    _resource_path: fmi3String,
-    _visible: fmi3Boolean,
-    _logging_on: fmi3Boolean,
-    env: fmi3InstanceEnvironment,
-    log_message: fmi3LogMessageCallback,
-    _clock_update: fmi3ClockUpdateCallback,
-    _lock: fmi3LockPreemptionCallback,
-    _unlock: fmi3UnlockPreemptionCallback,
+    _instance_name: fmi3String, _token: fmi3String, _resource_path: fmi3String, _visible: fmi3Boolean,
+    _logging_on: fmi3Boolean, env: fmi3InstanceEnvironment, log_message: fmi3LogMessageCallback,
+    _clock_update: fmi3ClockUpdateCallback, _lock: fmi3LockPreemptionCallback, _unlock: fmi3UnlockPreemptionCallback,
 ) -> fmi3Instance {
     catch_unwind(|| refuse(log_message, env, "fmi3InstantiateScheduledExecution", NOT_SE))
         .unwrap_or(std::ptr::null_mut())
@@ -221,48 +180,14 @@ pub unsafe extern "C" fn fmi3FreeInstance(c: fmi3Instance) {
 // ---------------------------------------------------------------------------------------------
 // Initialization, termination, reset
 
-/// # Safety
-/// `c` from fmi3InstantiateCoSimulation.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3EnterInitializationMode(
-    c: fmi3Instance,
-    _tolerance_defined: fmi3Boolean,
-    _tolerance: fmi3Float64,
-    start_time: fmi3Float64,
-    stop_time_defined: fmi3Boolean,
-    stop_time: fmi3Float64,
-) -> fmi3Status {
-    unsafe {
-        call(c, "fmi3EnterInitializationMode", State::Instantiated, |inst| {
-            // The stepper is exact: a tolerance has nothing to control.
-            inst.setup_experiment(start_time, stop_time_defined.then_some(stop_time))?;
-            inst.enter_initialization()
-        })
-    }
-}
-
-/// # Safety
-/// `c` from fmi3InstantiateCoSimulation.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3ExitInitializationMode(c: fmi3Instance) -> fmi3Status {
-    unsafe {
-        call(c, "fmi3ExitInitializationMode", State::InitializationMode, |i| {
-            i.exit_initialization()
-        })
-    }
-}
-
-/// # Safety
-/// # Safety
-/// `c` from fmi3InstantiateCoSimulation.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3Terminate(c: fmi3Instance) -> fmi3Status {
-    unsafe { call(c, "fmi3Terminate", State::StepComplete, ffi::terminate) }
-}
-
-/// # Safety
-/// `c` from fmi3InstantiateCoSimulation.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3Reset(c: fmi3Instance) -> fmi3Status {
-    unsafe { call(c, "fmi3Reset", States::ANY, ffi::reset) }
+guarded_fns! {
+    fn fmi3EnterInitializationMode(c: fmi3Instance, _tolerance_defined: fmi3Boolean, _tolerance: fmi3Float64,
+        start: fmi3Float64, stop_defined: fmi3Boolean, stop: fmi3Float64) -> fmi3Status [Instantiated] |i| {
+        // The stepper is exact: a tolerance has nothing to control.
+        i.setup_experiment(start, stop_defined.then_some(stop))?;
+        i.enter_initialization()
+    };
+    fn fmi3ExitInitializationMode(c: fmi3Instance) -> fmi3Status [InitializationMode] Instance::exit_initialization;
+    fn fmi3Terminate(c: fmi3Instance) -> fmi3Status [StepComplete] ffi::terminate;
+    fn fmi3Reset(c: fmi3Instance) -> fmi3Status [States::ANY] ffi::reset;
 }

@@ -15,168 +15,73 @@ const NO_EVALUATE: &str = "providesEvaluateDiscreteStates is false";
 
 not_applicable_fns! {
     // Event mode
-    fmi3EnterEventMode(c: fmi3Instance) -> fmi3Status => NO_EVENT_MODE;
-    fmi3UpdateDiscreteStates(
-        c: fmi3Instance,
-        _discrete_states_need_update: *mut fmi3Boolean,
-        _terminate_simulation: *mut fmi3Boolean,
-        _nominals_changed: *mut fmi3Boolean,
-        _values_changed: *mut fmi3Boolean,
-        _next_event_time_defined: *mut fmi3Boolean,
-        _next_event_time: *mut fmi3Float64,
-    ) -> fmi3Status => NO_EVENT_MODE;
-    fmi3EnterStepMode(c: fmi3Instance) -> fmi3Status => NO_EVENT_MODE;
-    fmi3EvaluateDiscreteStates(c: fmi3Instance) -> fmi3Status => NO_EVALUATE;
+    fn fmi3EnterEventMode(c: fmi3Instance) -> fmi3Status => NO_EVENT_MODE;
+    fn fmi3UpdateDiscreteStates(c: fmi3Instance, _discrete_states_need_update: *mut fmi3Boolean,
+        _terminate_simulation: *mut fmi3Boolean, _nominals_changed: *mut fmi3Boolean, _values_changed: *mut fmi3Boolean,
+        _next_event_time_defined: *mut fmi3Boolean, _next_event_time: *mut fmi3Float64) -> fmi3Status => NO_EVENT_MODE;
+    fn fmi3EnterStepMode(c: fmi3Instance) -> fmi3Status => NO_EVENT_MODE;
+    fn fmi3EvaluateDiscreteStates(c: fmi3Instance) -> fmi3Status => NO_EVALUATE;
 
     // Clocks
-    fmi3GetClock(
-        c: fmi3Instance,
-        _vr: *const fmi3ValueReference,
-        _nvr: usize,
-        _values: *mut fmi3Clock,
-    ) -> fmi3Status => NO_CLOCKS;
-    fmi3SetClock(
-        c: fmi3Instance,
-        _vr: *const fmi3ValueReference,
-        _nvr: usize,
-        _values: *const fmi3Clock,
-    ) -> fmi3Status => NO_CLOCKS;
-    fmi3GetIntervalDecimal(
-        c: fmi3Instance,
-        _vr: *const fmi3ValueReference,
-        _nvr: usize,
-        _intervals: *mut fmi3Float64,
-        _qualifiers: *mut fmi3IntervalQualifier,
-    ) -> fmi3Status => NO_CLOCKS;
-    fmi3GetIntervalFraction(
-        c: fmi3Instance,
-        _vr: *const fmi3ValueReference,
-        _nvr: usize,
-        _counters: *mut fmi3UInt64,
-        _resolutions: *mut fmi3UInt64,
-        _qualifiers: *mut fmi3IntervalQualifier,
-    ) -> fmi3Status => NO_CLOCKS;
-    fmi3GetShiftDecimal(
-        c: fmi3Instance,
-        _vr: *const fmi3ValueReference,
-        _nvr: usize,
-        _shifts: *mut fmi3Float64,
-    ) -> fmi3Status => NO_CLOCKS;
-    fmi3GetShiftFraction(
-        c: fmi3Instance,
-        _vr: *const fmi3ValueReference,
-        _nvr: usize,
-        _counters: *mut fmi3UInt64,
-        _resolutions: *mut fmi3UInt64,
-    ) -> fmi3Status => NO_CLOCKS;
-    fmi3SetIntervalDecimal(
-        c: fmi3Instance,
-        _vr: *const fmi3ValueReference,
-        _nvr: usize,
-        _intervals: *const fmi3Float64,
-    ) -> fmi3Status => NO_CLOCKS;
-    fmi3SetIntervalFraction(
-        c: fmi3Instance,
-        _vr: *const fmi3ValueReference,
-        _nvr: usize,
-        _counters: *const fmi3UInt64,
-        _resolutions: *const fmi3UInt64,
-    ) -> fmi3Status => NO_CLOCKS;
-    fmi3SetShiftDecimal(
-        c: fmi3Instance,
-        _vr: *const fmi3ValueReference,
-        _nvr: usize,
-        _shifts: *const fmi3Float64,
-    ) -> fmi3Status => NO_CLOCKS;
-    fmi3SetShiftFraction(
-        c: fmi3Instance,
-        _vr: *const fmi3ValueReference,
-        _nvr: usize,
-        _counters: *const fmi3UInt64,
-        _resolutions: *const fmi3UInt64,
-    ) -> fmi3Status => NO_CLOCKS;
+    fn fmi3GetClock(c: fmi3Instance, _vr: *const fmi3ValueReference, _nvr: usize, _values: *mut fmi3Clock)
+        -> fmi3Status => NO_CLOCKS;
+    fn fmi3SetClock(c: fmi3Instance, _vr: *const fmi3ValueReference, _nvr: usize, _values: *const fmi3Clock)
+        -> fmi3Status => NO_CLOCKS;
+    fn fmi3GetIntervalDecimal(c: fmi3Instance, _vr: *const fmi3ValueReference, _nvr: usize,
+        _intervals: *mut fmi3Float64, _qualifiers: *mut fmi3IntervalQualifier) -> fmi3Status => NO_CLOCKS;
+    fn fmi3GetIntervalFraction(c: fmi3Instance, _vr: *const fmi3ValueReference, _nvr: usize,
+        _counters: *mut fmi3UInt64, _resolutions: *mut fmi3UInt64, _qualifiers: *mut fmi3IntervalQualifier)
+        -> fmi3Status => NO_CLOCKS;
+    fn fmi3GetShiftDecimal(c: fmi3Instance, _vr: *const fmi3ValueReference, _nvr: usize, _shifts: *mut fmi3Float64)
+        -> fmi3Status => NO_CLOCKS;
+    fn fmi3GetShiftFraction(c: fmi3Instance, _vr: *const fmi3ValueReference, _nvr: usize,
+        _counters: *mut fmi3UInt64, _resolutions: *mut fmi3UInt64) -> fmi3Status => NO_CLOCKS;
+    fn fmi3SetIntervalDecimal(c: fmi3Instance, _vr: *const fmi3ValueReference, _nvr: usize,
+        _intervals: *const fmi3Float64) -> fmi3Status => NO_CLOCKS;
+    fn fmi3SetIntervalFraction(c: fmi3Instance, _vr: *const fmi3ValueReference, _nvr: usize,
+        _counters: *const fmi3UInt64, _resolutions: *const fmi3UInt64) -> fmi3Status => NO_CLOCKS;
+    fn fmi3SetShiftDecimal(c: fmi3Instance, _vr: *const fmi3ValueReference, _nvr: usize, _shifts: *const fmi3Float64)
+        -> fmi3Status => NO_CLOCKS;
+    fn fmi3SetShiftFraction(c: fmi3Instance, _vr: *const fmi3ValueReference, _nvr: usize,
+        _counters: *const fmi3UInt64, _resolutions: *const fmi3UInt64) -> fmi3Status => NO_CLOCKS;
 
     // Variable dependencies
-    fmi3GetNumberOfVariableDependencies(
-        c: fmi3Instance,
-        _vr: fmi3ValueReference,
-        _n: *mut usize,
-    ) -> fmi3Status => NO_DEPENDENCIES;
-    fmi3GetVariableDependencies(
-        c: fmi3Instance,
-        _dependent: fmi3ValueReference,
-        _element_indices_of_dependent: *mut usize,
-        _independents: *mut fmi3ValueReference,
-        _element_indices_of_independents: *mut usize,
-        _kinds: *mut fmi3DependencyKind,
-        _n: usize,
-    ) -> fmi3Status => NO_DEPENDENCIES;
+    fn fmi3GetNumberOfVariableDependencies(c: fmi3Instance, _vr: fmi3ValueReference, _n: *mut usize) -> fmi3Status
+        => NO_DEPENDENCIES;
+    fn fmi3GetVariableDependencies(c: fmi3Instance, _dependent: fmi3ValueReference,
+        _element_indices_of_dependent: *mut usize, _independents: *mut fmi3ValueReference,
+        _element_indices_of_independents: *mut usize, _kinds: *mut fmi3DependencyKind, _n: usize) -> fmi3Status
+        => NO_DEPENDENCIES;
 
     // Derivatives
-    fmi3GetDirectionalDerivative(
-        c: fmi3Instance,
-        _unknowns: *const fmi3ValueReference,
-        _n_unknowns: usize,
-        _knowns: *const fmi3ValueReference,
-        _n_knowns: usize,
-        _seed: *const fmi3Float64,
-        _n_seed: usize,
-        _sensitivity: *mut fmi3Float64,
-        _n_sensitivity: usize,
-    ) -> fmi3Status => NO_DERIVATIVES;
-    fmi3GetAdjointDerivative(
-        c: fmi3Instance,
-        _unknowns: *const fmi3ValueReference,
-        _n_unknowns: usize,
-        _knowns: *const fmi3ValueReference,
-        _n_knowns: usize,
-        _seed: *const fmi3Float64,
-        _n_seed: usize,
-        _sensitivity: *mut fmi3Float64,
-        _n_sensitivity: usize,
-    ) -> fmi3Status => NO_DERIVATIVES;
-    fmi3GetOutputDerivatives(
-        c: fmi3Instance,
-        _vr: *const fmi3ValueReference,
-        _nvr: usize,
-        _orders: *const fmi3Int32,
-        _values: *mut fmi3Float64,
-        _n: usize,
-    ) -> fmi3Status => NO_OUTPUT_DERIVATIVES;
+    fn fmi3GetDirectionalDerivative(c: fmi3Instance, _unknowns: *const fmi3ValueReference, _n_unknowns: usize,
+        _knowns: *const fmi3ValueReference, _n_knowns: usize, _seed: *const fmi3Float64, _n_seed: usize,
+        _sensitivity: *mut fmi3Float64, _n_sensitivity: usize) -> fmi3Status => NO_DERIVATIVES;
+    fn fmi3GetAdjointDerivative(c: fmi3Instance, _unknowns: *const fmi3ValueReference, _n_unknowns: usize,
+        _knowns: *const fmi3ValueReference, _n_knowns: usize, _seed: *const fmi3Float64, _n_seed: usize,
+        _sensitivity: *mut fmi3Float64, _n_sensitivity: usize) -> fmi3Status => NO_DERIVATIVES;
+    fn fmi3GetOutputDerivatives(c: fmi3Instance, _vr: *const fmi3ValueReference, _nvr: usize,
+        _orders: *const fmi3Int32, _values: *mut fmi3Float64, _n: usize) -> fmi3Status => NO_OUTPUT_DERIVATIVES;
 
     // Configuration mode
-    fmi3EnterConfigurationMode(c: fmi3Instance) -> fmi3Status => NO_STRUCTURAL;
-    fmi3ExitConfigurationMode(c: fmi3Instance) -> fmi3Status => NO_STRUCTURAL;
+    fn fmi3EnterConfigurationMode(c: fmi3Instance) -> fmi3Status => NO_STRUCTURAL;
+    fn fmi3ExitConfigurationMode(c: fmi3Instance) -> fmi3Status => NO_STRUCTURAL;
 
     // Model Exchange
-    fmi3EnterContinuousTimeMode(c: fmi3Instance) -> fmi3Status => NOT_ME;
-    fmi3CompletedIntegratorStep(
-        c: fmi3Instance,
-        _no_set_prior: fmi3Boolean,
-        _enter_event_mode: *mut fmi3Boolean,
-        _terminate: *mut fmi3Boolean,
-    ) -> fmi3Status => NOT_ME;
-    fmi3SetTime(c: fmi3Instance, _time: fmi3Float64) -> fmi3Status => NOT_ME;
-    fmi3SetContinuousStates(c: fmi3Instance, _x: *const fmi3Float64, _nx: usize) -> fmi3Status => NOT_ME;
-    fmi3GetContinuousStateDerivatives(
-        c: fmi3Instance,
-        _dx: *mut fmi3Float64,
-        _nx: usize,
-    ) -> fmi3Status => NOT_ME;
-    fmi3GetEventIndicators(c: fmi3Instance, _z: *mut fmi3Float64, _nz: usize) -> fmi3Status => NOT_ME;
-    fmi3GetContinuousStates(c: fmi3Instance, _x: *mut fmi3Float64, _nx: usize) -> fmi3Status => NOT_ME;
-    fmi3GetNominalsOfContinuousStates(
-        c: fmi3Instance,
-        _nominals: *mut fmi3Float64,
-        _nx: usize,
-    ) -> fmi3Status => NOT_ME;
-    fmi3GetNumberOfEventIndicators(c: fmi3Instance, _n: *mut usize) -> fmi3Status => NOT_ME;
-    fmi3GetNumberOfContinuousStates(c: fmi3Instance, _n: *mut usize) -> fmi3Status => NOT_ME;
+    fn fmi3EnterContinuousTimeMode(c: fmi3Instance) -> fmi3Status => NOT_ME;
+    fn fmi3CompletedIntegratorStep(c: fmi3Instance, _no_set_prior: fmi3Boolean, _enter_event_mode: *mut fmi3Boolean,
+        _terminate: *mut fmi3Boolean) -> fmi3Status => NOT_ME;
+    fn fmi3SetTime(c: fmi3Instance, _time: fmi3Float64) -> fmi3Status => NOT_ME;
+    fn fmi3SetContinuousStates(c: fmi3Instance, _x: *const fmi3Float64, _nx: usize) -> fmi3Status => NOT_ME;
+    fn fmi3GetContinuousStateDerivatives(c: fmi3Instance, _dx: *mut fmi3Float64, _nx: usize) -> fmi3Status => NOT_ME;
+    fn fmi3GetEventIndicators(c: fmi3Instance, _z: *mut fmi3Float64, _nz: usize) -> fmi3Status => NOT_ME;
+    fn fmi3GetContinuousStates(c: fmi3Instance, _x: *mut fmi3Float64, _nx: usize) -> fmi3Status => NOT_ME;
+    fn fmi3GetNominalsOfContinuousStates(c: fmi3Instance, _nominals: *mut fmi3Float64, _nx: usize) -> fmi3Status
+        => NOT_ME;
+    fn fmi3GetNumberOfEventIndicators(c: fmi3Instance, _n: *mut usize) -> fmi3Status => NOT_ME;
+    fn fmi3GetNumberOfContinuousStates(c: fmi3Instance, _n: *mut usize) -> fmi3Status => NOT_ME;
 
     // Scheduled Execution
-    fmi3ActivateModelPartition(
-        c: fmi3Instance,
-        _clock: fmi3ValueReference,
-        _time: fmi3Float64,
-    ) -> fmi3Status => NOT_SE;
+    fn fmi3ActivateModelPartition(c: fmi3Instance, _clock: fmi3ValueReference, _time: fmi3Float64) -> fmi3Status
+        => NOT_SE;
 }

@@ -2,11 +2,7 @@
 //! Binary) has none in this FMU.
 
 use super::*;
-use crate::ffi::no_such_type;
-use crate::instance::State::{Error, InitializationMode, Instantiated, StepComplete, Terminated};
-
-const GET: States = States::of(&[InitializationMode, StepComplete, Terminated, Error]);
-const SET: States = States::of(&[Instantiated, InitializationMode, StepComplete]);
+use crate::ffi::{no_such_type, GET, SET};
 
 /// Checks that `n_values` matches the scalar value references.
 fn check_n(nvr: usize, n_values: usize) -> CallResult {
@@ -18,186 +14,64 @@ fn check_n(nvr: usize, n_values: usize) -> CallResult {
     Ok(())
 }
 
-/// A typed get: the state check, `nValues`, both arrays, then `f`.
-unsafe fn get<T>(
-    c: fmi3Instance,
-    function: &str,
-    (vr, nvr): (*const fmi3ValueReference, usize),
-    (values, n): (*mut T, usize),
-    f: impl FnOnce(&mut Instance, &[u32], &mut [T]) -> CallResult,
-) -> fmi3Status {
-    unsafe {
-        call(c, function, GET, |inst| {
-            check_n(nvr, n)?;
-            let vr = slice(vr, nvr, "valueReferences")?;
-            f(inst, vr, slice_mut(values, n, "values")?)
-        })
+/// The arguments of a typed get after the `nValues` check: value references and values.
+unsafe fn get<'a, T>(
+    vr: *const fmi3ValueReference, nvr: usize, values: *mut T, n: usize,
+) -> CallResult<(&'a [u32], &'a mut [T])> {
+    check_n(nvr, n)?;
+    unsafe { Ok((slice(vr, nvr, "valueReferences")?, slice_mut(values, n, "values")?)) }
+}
+
+/// The arguments of a typed set after the `nValues` check: value references and values.
+unsafe fn set<'a, T>(
+    vr: *const fmi3ValueReference, nvr: usize, values: *const T, n: usize,
+) -> CallResult<(&'a [u32], &'a [T])> {
+    check_n(nvr, n)?;
+    unsafe { Ok((slice(vr, nvr, "valueReferences")?, slice(values, n, "values")?)) }
+}
+
+/// Reads Boolean variables (0.0 / 1.0 in the layer).
+fn get_booleans(inst: &mut Instance, vr: &[u32], values: &mut [bool]) -> CallResult {
+    let mut f = vec![0.0; vr.len()];
+    inst.get_many(vr, &mut f, Kind::Boolean)?;
+    for (v, x) in values.iter_mut().zip(f) {
+        *v = x != 0.0;
     }
+    Ok(())
 }
 
-/// A typed set: the state check, `nValues`, both arrays, then `f`.
-unsafe fn set<T>(
-    c: fmi3Instance,
-    function: &str,
-    (vr, nvr): (*const fmi3ValueReference, usize),
-    (values, n): (*const T, usize),
-    f: impl FnOnce(&mut Instance, &[u32], &[T]) -> CallResult,
-) -> fmi3Status {
-    unsafe {
-        call(c, function, SET, |inst| {
-            check_n(nvr, n)?;
-            let vr = slice(vr, nvr, "valueReferences")?;
-            f(inst, vr, slice(values, n, "values")?)
-        })
-    }
+/// Writes Boolean variables, read as bytes: a C importer may pass any non-zero value for true.
+fn set_booleans(inst: &mut Instance, vr: &[u32], values: &[u8]) -> CallResult {
+    let values: Vec<f64> = values.iter().map(|v| (*v != 0) as u8 as f64).collect();
+    inst.set_many(vr, &values, Kind::Boolean)
 }
 
-/// # Safety
-/// `c` from fmi3InstantiateCoSimulation; `vr` holds `nvr`, `values` `n` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetFloat64(
-    c: fmi3Instance,
-    vr: *const fmi3ValueReference,
-    nvr: usize,
-    values: *mut fmi3Float64,
-    n: usize,
-) -> fmi3Status {
-    unsafe {
-        get(c, "fmi3GetFloat64", (vr, nvr), (values, n), |i, vr, v| {
-            i.get_many(vr, v, Kind::Real)
-        })
-    }
-}
-
-/// # Safety
-/// `c` from fmi3InstantiateCoSimulation; `vr` holds `nvr`, `values` `n` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetInt32(
-    c: fmi3Instance,
-    vr: *const fmi3ValueReference,
-    nvr: usize,
-    values: *mut fmi3Int32,
-    n: usize,
-) -> fmi3Status {
-    unsafe { get(c, "fmi3GetInt32", (vr, nvr), (values, n), ffi::get_integers) }
-}
-
-/// # Safety
-/// `c` from fmi3InstantiateCoSimulation; `vr` holds `nvr`, `values` `n` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetBoolean(
-    c: fmi3Instance,
-    vr: *const fmi3ValueReference,
-    nvr: usize,
-    values: *mut fmi3Boolean,
-    n: usize,
-) -> fmi3Status {
-    unsafe {
-        get(c, "fmi3GetBoolean", (vr, nvr), (values, n), |inst, vr, values| {
-            let mut f = vec![0.0; vr.len()];
-            inst.get_many(vr, &mut f, Kind::Boolean)?;
-            for (v, x) in values.iter_mut().zip(f) {
-                *v = x != 0.0;
-            }
-            Ok(())
-        })
-    }
-}
-
-/// # Safety
-/// `c` from fmi3InstantiateCoSimulation; `vr` holds `nvr`, `values` `n` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetFloat64(
-    c: fmi3Instance,
-    vr: *const fmi3ValueReference,
-    nvr: usize,
-    values: *const fmi3Float64,
-    n: usize,
-) -> fmi3Status {
-    unsafe {
-        set(c, "fmi3SetFloat64", (vr, nvr), (values, n), |i, vr, v| {
-            i.set_many(vr, v, Kind::Real)
-        })
-    }
-}
-
-/// # Safety
-/// `c` from fmi3InstantiateCoSimulation; `vr` holds `nvr`, `values` `n` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetInt32(
-    c: fmi3Instance,
-    vr: *const fmi3ValueReference,
-    nvr: usize,
-    values: *const fmi3Int32,
-    n: usize,
-) -> fmi3Status {
-    unsafe { set(c, "fmi3SetInt32", (vr, nvr), (values, n), ffi::set_integers) }
-}
-
-/// # Safety
-/// `c` from fmi3InstantiateCoSimulation; `vr` holds `nvr`, `values` `n` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetBoolean(
-    c: fmi3Instance,
-    vr: *const fmi3ValueReference,
-    nvr: usize,
-    values: *const fmi3Boolean,
-    n: usize,
-) -> fmi3Status {
-    // Read as bytes: a C importer may pass any non-zero value for true.
-    unsafe {
-        set(
-            c,
-            "fmi3SetBoolean",
-            (vr, nvr),
-            (values as *const u8, n),
-            |inst, vr, values| {
-                let values: Vec<f64> = values.iter().map(|v| (*v != 0) as u8 as f64).collect();
-                inst.set_many(vr, &values, Kind::Boolean)
-            },
-        )
-    }
+guarded_fns! {
+    fn fmi3GetFloat64(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, values: *mut fmi3Float64, n: usize)
+        -> fmi3Status [GET] |i| { let (vr, v) = get(vr, nvr, values, n)?; i.get_many(vr, v, Kind::Real) };
+    fn fmi3GetInt32(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, values: *mut fmi3Int32, n: usize)
+        -> fmi3Status [GET] |i| { let (vr, v) = get(vr, nvr, values, n)?; ffi::get_integers(i, vr, v) };
+    fn fmi3GetBoolean(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, values: *mut fmi3Boolean, n: usize)
+        -> fmi3Status [GET] |i| { let (vr, v) = get(vr, nvr, values, n)?; get_booleans(i, vr, v) };
+    fn fmi3SetFloat64(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, values: *const fmi3Float64,
+        n: usize) -> fmi3Status [SET] |i| { let (vr, v) = set(vr, nvr, values, n)?; i.set_many(vr, v, Kind::Real) };
+    fn fmi3SetInt32(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, values: *const fmi3Int32, n: usize)
+        -> fmi3Status [SET] |i| { let (vr, v) = set(vr, nvr, values, n)?; ffi::set_integers(i, vr, v) };
+    fn fmi3SetBoolean(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, values: *const fmi3Boolean,
+        n: usize) -> fmi3Status [SET] |i| {
+        let (vr, v) = set(vr, nvr, values as *const u8, n)?;
+        set_booleans(i, vr, v)
+    };
 }
 
 /// Get and set of the types this FMU has no variables of: any value reference is an error.
 macro_rules! no_such_type_fns {
-    ($($get:ident / $set:ident : $t:ty, $name:literal;)*) => {$(
-        /// # Safety
-        /// `c` from fmi3InstantiateCoSimulation; `vr` holds `nvr` elements.
-        #[no_mangle]
-        pub unsafe extern "C" fn $get(
-            c: fmi3Instance,
-            vr: *const fmi3ValueReference,
-            nvr: usize,
-            _values: *mut $t,
-            n: usize,
-        ) -> fmi3Status {
-            unsafe {
-                call(c, stringify!($get), GET, |inst| {
-                    check_n(nvr, n)?;
-                    no_such_type(inst, slice(vr, nvr, "valueReferences")?, $name)
-                })
-            }
-        }
-
-        /// # Safety
-        /// `c` from fmi3InstantiateCoSimulation; `vr` holds `nvr` elements.
-        #[no_mangle]
-        pub unsafe extern "C" fn $set(
-            c: fmi3Instance,
-            vr: *const fmi3ValueReference,
-            nvr: usize,
-            _values: *const $t,
-            n: usize,
-        ) -> fmi3Status {
-            unsafe {
-                call(c, stringify!($set), SET, |inst| {
-                    check_n(nvr, n)?;
-                    no_such_type(inst, slice(vr, nvr, "valueReferences")?, $name)
-                })
-            }
-        }
-    )*};
+    ($($get:ident / $set:ident: $t:ty, $name:literal;)*) => { guarded_fns! {$(
+        fn $get(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _values: *mut $t, n: usize) -> fmi3Status
+            [GET] |i| { check_n(nvr, n)?; no_such_type(i, slice(vr, nvr, "valueReferences")?, $name) };
+        fn $set(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _values: *const $t, n: usize) -> fmi3Status
+            [SET] |i| { check_n(nvr, n)?; no_such_type(i, slice(vr, nvr, "valueReferences")?, $name) };
+    )*}};
 }
 
 no_such_type_fns! {
@@ -212,40 +86,11 @@ no_such_type_fns! {
     fmi3GetString / fmi3SetString: fmi3String, "String";
 }
 
-/// # Safety
-/// `c` from fmi3InstantiateCoSimulation; `vr` holds `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetBinary(
-    c: fmi3Instance,
-    vr: *const fmi3ValueReference,
-    nvr: usize,
-    _sizes: *mut usize,
-    _values: *mut fmi3Binary,
-    n: usize,
-) -> fmi3Status {
-    unsafe {
-        call(c, "fmi3GetBinary", GET, |inst| {
-            check_n(nvr, n)?;
-            no_such_type(inst, slice(vr, nvr, "valueReferences")?, "Binary")
-        })
-    }
-}
-
-/// # Safety
-/// `c` from fmi3InstantiateCoSimulation; `vr` holds `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetBinary(
-    c: fmi3Instance,
-    vr: *const fmi3ValueReference,
-    nvr: usize,
-    _sizes: *const usize,
-    _values: *const fmi3Binary,
-    n: usize,
-) -> fmi3Status {
-    unsafe {
-        call(c, "fmi3SetBinary", SET, |inst| {
-            check_n(nvr, n)?;
-            no_such_type(inst, slice(vr, nvr, "valueReferences")?, "Binary")
-        })
-    }
+guarded_fns! {
+    fn fmi3GetBinary(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _sizes: *mut usize,
+        _values: *mut fmi3Binary, n: usize) -> fmi3Status
+        [GET] |i| { check_n(nvr, n)?; no_such_type(i, slice(vr, nvr, "valueReferences")?, "Binary") };
+    fn fmi3SetBinary(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _sizes: *const usize,
+        _values: *const fmi3Binary, n: usize) -> fmi3Status
+        [SET] |i| { check_n(nvr, n)?; no_such_type(i, slice(vr, nvr, "valueReferences")?, "Binary") };
 }
