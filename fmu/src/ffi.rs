@@ -224,6 +224,34 @@ pub const STATE_SET: States = States::of(&[Instantiated, InitializationMode, Ste
 // ---------------------------------------------------------------------------------------------
 // Bodies shared by both versions (each export calls one of these through its `call`)
 
+/// Checks the guid (FMI 2.0) / instantiationToken (FMI 3.0) an importer instantiates with.
+///
+/// # Safety
+/// `token` is NULL or NUL-terminated.
+pub unsafe fn check_token(token: *const c_char, version: Version) -> Result<(), String> {
+    let what = match version {
+        Version::Fmi2 => "fmuGUID",
+        Version::Fmi3 => "instantiationToken",
+    };
+    let expected = version.token();
+    match unsafe { str_arg(token) } {
+        Some(g) if g == expected => Ok(()),
+        Some(g) => Err(format!(
+            "{what} {g} does not match this FMU's {expected}: the modelDescription.xml is from another build"
+        )),
+        None => Err(format!("{what} is NULL; expected {expected}")),
+    }
+}
+
+/// A new instance, with all debug logging on if the importer asked for it at instantiation.
+pub fn new_instance(name: &str, log: instance::LogFn, version: Version, logging_on: bool) -> Box<Instance> {
+    let mut inst = Box::new(Instance::new(name.to_string(), log, version));
+    if logging_on {
+        let _ = inst.set_debug_logging(true, &[]);
+    }
+    inst
+}
+
 /// fmiXSetDebugLogging: the `n` category names in `categories`.
 ///
 /// # Safety

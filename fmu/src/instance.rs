@@ -1,6 +1,6 @@
 //! The generic FMI layer: one instance with an explicit state machine, value access through
 //! the variable table, the communication step, FMU state snapshots and their byte format.
-//! Nothing here knows the C types of an FMI version; `fmi2.rs` and `fmi3.rs` adapt it to the
+//! Nothing here knows the C types of an FMI version; `fmi2/` and `fmi3/` adapt it to the
 //! C APIs of FMI 2.0 and FMI 3.0 (the differences are in [`Version`]).
 
 use crate::model_description::{guid, instantiation_token, LOG_CATEGORIES};
@@ -711,6 +711,17 @@ mod tests {
         assert!(s.contains(State::Error) && s.contains(State::Instantiated) && !s.contains(State::StepComplete));
         assert!(State::ALL.iter().all(|x| States::ANY.contains(*x)));
         assert_eq!(States::from(State::Terminated), States::of(&[State::Terminated]));
+        let get = States::of(&[
+            State::InitializationMode,
+            State::StepComplete,
+            State::Terminated,
+            State::Error,
+        ]);
+        assert_eq!(
+            inst().check_state("fmi2GetReal", get).unwrap_err().1,
+            "fmi2GetReal: illegal call sequence: the instance is in state Instantiated, \
+             allowed only in InitializationMode, StepComplete, Terminated, Error"
+        );
     }
 
     #[test]

@@ -5,6 +5,9 @@
 //! states per function, "illegal call sequence" otherwise) and logs every failure with the
 //! numbers involved. Functions that do not apply to this FMU log why and return fmi2Error.
 //!
+//! Each guarded export is a few lines of [`crate::ffi::guarded_fns`]: its C name and signature,
+//! the states it is allowed in and its body, run through this module's `call`.
+//!
 //! - this file: status, logger, the guarded `call`, lifecycle and debug logging;
 //! - `values`: typed get/set; `state`: the six FMU-state functions;
 //! - `cosim`: fmi2DoStep, input derivatives and the status queries;
@@ -26,7 +29,6 @@ pub use values::*;
 use crate::ffi::{self, cstring, free_instance, guarded, guarded_fns, slice, slice_mut, str_arg};
 use crate::instance::State::{InitializationMode, Instantiated, StepComplete};
 use crate::instance::{self, CallResult, Instance, Kind, States, Status, Version};
-use crate::model_description::guid;
 use fmi_sys::fmi2::*;
 use std::ffi::{c_char, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -133,27 +135,12 @@ pub unsafe extern "C" fn fmi2Instantiate(
                 fmi2Type_fmi2CoSimulation
             ));
         }
-        let expected = guid();
-        match unsafe { str_arg(fmu_guid) } {
-            Some(g) if g == expected => {}
-            Some(g) => {
-                return fail(format!(
-                    "fmuGUID {g} does not match this FMU's {expected}: the modelDescription.xml is from another build"
-                ))
-            }
-            None => return fail(format!("fmuGUID is NULL; expected {expected}")),
+        if let Err(msg) = unsafe { ffi::check_token(fmu_guid, Version::Fmi2) } {
+            return fail(msg);
         }
         // The resource location may be NULL or missing: this FMU needs no resources.
-        let name = name.to_string();
-        let mut inst = Box::new(Instance::new(
-            name,
-            Box::new(move |s, c, m| log.log(s, c, m)),
-            Version::Fmi2,
-        ));
-        if logging_on != 0 {
-            let _ = inst.set_debug_logging(true, &[]);
-        }
-        Box::into_raw(inst) as fmi2Component
+        let log = Box::new(move |s, c: &str, m: &str| log.log(s, c, m));
+        Box::into_raw(ffi::new_instance(name, log, Version::Fmi2, logging_on != 0)) as fmi2Component
     }));
     r.unwrap_or(std::ptr::null_mut())
 }

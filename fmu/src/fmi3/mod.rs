@@ -6,6 +6,9 @@
 //! configuration mode, derivatives, types this FMU has no variables of) log why and return
 //! fmi3Error.
 //!
+//! Each guarded export is a few lines of [`crate::ffi::guarded_fns`]: its C name and signature,
+//! the states it is allowed in and its body, run through this module's `call`.
+//!
 //! - this file: status, logger, the guarded `call`, lifecycle and debug logging;
 //! - `values`: typed get/set; `state`: the six FMU-state functions; `cosim`: fmi3DoStep;
 //! - `unsupported`: the functions that do not apply;
@@ -26,7 +29,6 @@ pub use values::*;
 use crate::ffi::{self, cstring, free_instance, guarded, guarded_fns, slice, slice_mut, str_arg};
 use crate::instance::State::{InitializationMode, Instantiated, StepComplete};
 use crate::instance::{self, CallResult, Instance, Kind, States, Status, Version};
-use crate::model_description::instantiation_token;
 use fmi_sys::fmi3::*;
 use std::ffi::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -122,15 +124,8 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
         if name.is_empty() {
             return fail("instanceName is NULL or empty".into());
         }
-        let expected = instantiation_token();
-        match unsafe { str_arg(token) } {
-            Some(g) if g == expected => {}
-            Some(g) => {
-                return fail(format!(
-                    "instantiationToken {g} does not match this FMU's {expected}: the modelDescription.xml is from another build"
-                ))
-            }
-            None => return fail(format!("instantiationToken is NULL; expected {expected}")),
+        if let Err(msg) = unsafe { ffi::check_token(token, Version::Fmi3) } {
+            return fail(msg);
         }
         if event_mode_used {
             return fail(format!("eventModeUsed is true but {NO_EVENT_MODE}"));
@@ -148,11 +143,8 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
             }
             None => Box::new(|_, _, _| {}),
         };
-        let mut inst = Box::new(Instance::new(name.to_string(), log, Version::Fmi3));
+        let mut inst = ffi::new_instance(name, log, Version::Fmi3, logging_on);
         inst.early_return_allowed = early_return_allowed;
-        if logging_on {
-            let _ = inst.set_debug_logging(true, &[]);
-        }
         Box::into_raw(inst) as fmi3Instance
     }));
     r.unwrap_or(std::ptr::null_mut())
