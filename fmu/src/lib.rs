@@ -9,7 +9,9 @@
 //!   communication step (with early return at stick-slip transitions for FMI 3.0) and FMU state
 //!   snapshots (serde + postcard, versioned, token-checked), for both versions;
 //! - [`ffi`]: what the two C layers share: the guarded call path (state check, catch_unwind, one
-//!   logging path), pointer and array checks, snapshots;
+//!   logging path), pointer and array checks, snapshots, the bodies both versions run and the
+//!   `guarded_fns!` / `not_applicable_fns!` macros each export is written with (its C name and
+//!   signature, allowed states, body);
 //! - [`fmi2`]: the 44 `fmi2*` C exports, [`fmi3`]: the 75 `fmi3*` C exports, side by side in
 //!   one binary on the `fmi-sys` bindgen types.
 //!

@@ -5,7 +5,7 @@
 //! states per function, "illegal call sequence" otherwise) and logs every failure with the
 //! numbers involved. Functions that do not apply to this FMU log why and return fmi2Error.
 //!
-//! Each guarded export is a few lines of [`crate::ffi::guarded_fns`]: its C name and signature,
+//! Each guarded export is a few lines of `ffi::guarded_fns!`: its C name and signature,
 //! the states it is allowed in and its body, run through this module's `call`.
 //!
 //! - this file: status, logger, the guarded `call`, lifecycle and debug logging;

@@ -6,7 +6,7 @@
 //! configuration mode, derivatives, types this FMU has no variables of) log why and return
 //! fmi3Error.
 //!
-//! Each guarded export is a few lines of [`crate::ffi::guarded_fns`]: its C name and signature,
+//! Each guarded export is a few lines of `ffi::guarded_fns!`: its C name and signature,
 //! the states it is allowed in and its body, run through this module's `call`.
 //!
 //! - this file: status, logger, the guarded `call`, lifecycle and debug logging;
