@@ -22,7 +22,7 @@ impl<T: Real> Simulator<T> {
     /// Base displacement (m) and velocity (m/s) at the start of a segment and at its end after `tau`.
     #[inline(always)]
     pub(crate) fn base_motion(&self, x0: &[T; N], x1: &[T; N], tau: T) -> [(T, T); 2] {
-        if self.system.params.excitation == Excitation::External {
+        if !self.system.pulse() {
             return [(self.s.ub, self.s.vb), self.base_at(x0, (x1[HC], x1[HS]), tau)];
         }
         [

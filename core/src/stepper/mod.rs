@@ -26,7 +26,7 @@ mod smooth;
 pub(crate) mod tables;
 
 use crate::outputs::Outputs;
-use crate::params::{Excitation, FrictionLaw, ParamError, Params, MAX_MAGNITUDE};
+use crate::params::{FrictionLaw, ParamError, Params, MAX_MAGNITUDE};
 use crate::scalar::Real;
 use crate::system::{ContinuousSystem, Mode, System, HC, HS, N, ONE, V1, V2, Z1, Z2};
 use screen::Quiet;
@@ -313,7 +313,7 @@ impl<T: Real> Simulator<T> {
         if !a.is_finite() {
             return Err(StepError::BadInput);
         }
-        if self.system.params.excitation == Excitation::External {
+        if !self.system.pulse() {
             self.s.x[HC] = a;
             self.s.x[HS] = T::zero();
             if self.s.t == T::zero() && self.s.events == 0 && self.system.has_modes() {
@@ -407,7 +407,7 @@ impl<T: Real> Simulator<T> {
         if !(dt <= self.tables.longest_call) {
             return Err(StepError::TooLong);
         }
-        if self.system.params.excitation == Excitation::External {
+        if !self.system.pulse() {
             // Bounds that keep every product in the flow finite.
             let slope = (a_end - a_start) / dt;
             let limit = T::of(MAX_MAGNITUDE);

@@ -4,7 +4,6 @@
 
 use super::screen::greater;
 use super::Simulator;
-use crate::params::Excitation;
 use crate::poly::Poly;
 use crate::scalar::Real;
 use crate::series::Series;
@@ -57,7 +56,7 @@ impl<T: Real> Simulator<T> {
             // Slip direction is fixed within the segment, so the work is σF·Δz exactly.
             self.s.dissipated += m.f_kin * sg * dz;
         }
-        if m.params.excitation == Excitation::External {
+        if !m.pulse() {
             (self.s.ub, self.s.vb) = (u, vb);
         }
         self.s.x = *x1;
@@ -74,7 +73,7 @@ impl<T: Real> Simulator<T> {
     pub(crate) fn raise_peaks_at_end(&mut self, z1: T, z2: T, u: T) {
         let p = &mut self.s.peak;
         p[0] = greater(p[0], (z1 + u).abs());
-        if self.system.params.dofs() == 2 {
+        if self.system.two_dof() {
             p[1] = greater(p[1], (z2 + u).abs());
             p[2] = greater(p[2], (z1 - z2).abs());
         }
@@ -86,7 +85,7 @@ impl<T: Real> Simulator<T> {
     pub(crate) fn peaks_through(&self, series: &Series<T>, t_stop: T, which: [bool; 3]) -> [T; 3] {
         let m = &self.system;
         let (u, n) = (&series.u, series.n);
-        let pulse = m.params.excitation == Excitation::VersedSine;
+        let pulse = m.pulse();
         let (ub, vb, c0, s0) = (self.s.ub, self.s.vb, u[0][HC], u[0][HS]);
         let base = |k: usize| match (pulse, k) {
             (true, _) if self.s.pulse_active => m.half_u * (u[k][ONE] - u[k][HC]),
@@ -115,7 +114,7 @@ impl<T: Real> Simulator<T> {
         let mut x = *x0;
         x[ONE] = self.s.mode.sigma::<T>() * m.f_kin;
         let (u0, vb) = (self.base().0, self.s.vb);
-        let external = m.params.excitation == Excitation::External;
+        let external = !m.pulse();
         // The selected quantities' terms, from the rows a column per state (fixed lengths,
         // held in registers), then the searches.
         let mut terms = [[T::zero(); crate::scalar::MAX_TAYLOR_TERMS + 1]; 3];
@@ -169,7 +168,7 @@ impl<T: Real> Simulator<T> {
         let mut peaks = self.s.peak;
         // Two polynomial buffers serve all three quantities (the firmware's stack).
         let (mut p, mut d) = (Poly::zero(n), Poly::zero(n));
-        let quantities = if self.system.params.dofs() == 2 { 3 } else { 1 };
+        let quantities = if self.system.two_dof() { 3 } else { 1 };
         for (i, (peak, _)) in peaks
             .iter_mut()
             .zip(which)

@@ -2,7 +2,7 @@
 //! transition (or the pulse end), and the mode that follows it.
 
 use super::{Advance, Event, Simulator, MAX_EVENTS_PER_STEP};
-use crate::params::{Excitation, FrictionLaw};
+use crate::params::FrictionLaw;
 use crate::poly::Poly;
 use crate::scalar::Real;
 use crate::series::Series;
@@ -142,7 +142,7 @@ impl<T: Real> Simulator<T> {
         let t_stop = event_at.unwrap_or(tau);
         let mut xn = series.state_at(t_stop);
         xn[ONE] = T::one();
-        if !self.s.pulse_active && self.system.params.excitation == Excitation::VersedSine {
+        if !self.s.pulse_active && self.system.pulse() {
             xn[HC] = T::zero();
             xn[HS] = T::zero();
         }

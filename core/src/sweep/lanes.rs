@@ -109,7 +109,7 @@ pub(super) fn run_screen<T: Real>(sim: &Simulator<T>, lanes: &RunLanes<T>, h: T)
     let (v1, v2) = (|k| lanes.at(V1, k), |k| lanes.at(V2, k));
     let p = &sim.s.peak;
     slow |= fast_peak_test(|k| z1(k) + u[k], |k| v1(k) + vb[k], p[0], h);
-    if m.params.dofs() == 2 {
+    if m.two_dof() {
         slow |= fast_peak_test(|k| z2(k) + u[k], |k| v2(k) + vb[k], p[1], h);
         slow |= fast_peak_test(|k| z1(k) - z2(k), |k| v1(k) - v2(k), p[2], h);
     }
