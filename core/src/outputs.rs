@@ -20,7 +20,7 @@ const fn o(name: &'static str, unit: &'static str, description: &'static str) ->
 }
 
 /// Output table, in the order of [`Outputs::to_array`].
-pub const OUTPUTS: [OutputInfo; 15] = [
+pub const OUTPUTS: [OutputInfo; 16] = [
     o("x_base", "m", "absolute base displacement"),
     o("v_base", "m/s", "absolute base velocity"),
     o("a_base", "m/s2", "absolute base acceleration"),
@@ -40,6 +40,12 @@ pub const OUTPUTS: [OutputInfo; 15] = [
     o("peak_x2", "m", "largest |x2| since t = 0"),
     o("dissipated_energy", "J", "work done by friction since t = 0"),
     o("events", "", "number of stick/slip transitions since t = 0"),
+    o(
+        "base_force",
+        "N",
+        "force the isolator exerts on its base: k1*(x1 - x_base) + c1*(v1 - v_base) - friction_force, \
+         equal to -(m1*a1 + m2*a2) by momentum balance (the reaction a structure model takes)",
+    ),
 ];
 
 /// Index of an output in [`OUTPUTS`].
@@ -65,11 +71,12 @@ pub struct Outputs<T> {
     pub peak_x2: T,
     pub dissipated_energy: T,
     pub events: u32,
+    pub base_force: T,
 }
 
 impl<T: crate::Real> Outputs<T> {
     /// All outputs as numbers, in table order.
-    pub fn to_array(&self) -> [T; 15] {
+    pub fn to_array(&self) -> [T; OUTPUTS.len()] {
         let flag = if self.stuck { T::one() } else { T::zero() };
         [
             self.x_base,
@@ -87,6 +94,7 @@ impl<T: crate::Real> Outputs<T> {
             self.peak_x2,
             self.dissipated_energy,
             T::of(self.events as f64),
+            self.base_force,
         ]
     }
 }

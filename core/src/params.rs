@@ -1,6 +1,7 @@
 //! Model parameters: one table of names, units and defaults shared by the CLI (`--set`),
 //! the FMU's variables and the firmware's Configure message.
 
+use crate::work::{StepSetBy, Work};
 use core::fmt;
 use serde::{Deserialize, Serialize};
 
@@ -114,6 +115,10 @@ pub struct ParamInfo {
     pub default: f64,
     pub kind: ParamKind,
     pub description: &'static str,
+    /// May change during a run ([`crate::Simulator::retune`]): the isolator's physical
+    /// parameters (masses, stiffnesses, dampers, friction). The configuration, the friction
+    /// law, the excitation and the internal step may not.
+    pub tunable: bool,
 }
 
 const CONFIGURATIONS: &[(i32, &str, &str)] = &[
@@ -139,32 +144,35 @@ pub const PARAMETERS: [ParamInfo; 15] = [
         ParamKind::Enumeration(CONFIGURATIONS),
         "1 = single-DOF benchmark, 2 = two-DOF with friction on mass 2",
     ),
-    p("m1", "kg", 1.0, ParamKind::Real, "primary (isolated) mass"),
+    p("m1", "kg", 1.0, ParamKind::Real, "primary (isolated) mass").tunable(),
     p(
         "m2",
         "kg",
         0.1,
         ParamKind::Real,
         "secondary (friction) mass, configuration 2",
-    ),
+    )
+    .tunable(),
     p(
         "k1",
         "N/m",
         1.0,
         ParamKind::Real,
         "stiffness between mass 1 and the base",
-    ),
-    p("k2", "N/m", 2.5, ParamKind::Real, "stiffness between mass 1 and mass 2"),
-    p("c1", "N.s/m", 0.0, ParamKind::Real, "viscous damper parallel to k1"),
-    p("c2", "N.s/m", 0.0, ParamKind::Real, "viscous damper parallel to k2"),
-    p("F", "N", 3.1, ParamKind::Real, "kinetic friction force"),
+    )
+    .tunable(),
+    p("k2", "N/m", 2.5, ParamKind::Real, "stiffness between mass 1 and mass 2").tunable(),
+    p("c1", "N.s/m", 0.0, ParamKind::Real, "viscous damper parallel to k1").tunable(),
+    p("c2", "N.s/m", 0.0, ParamKind::Real, "viscous damper parallel to k2").tunable(),
+    p("F", "N", 3.1, ParamKind::Real, "kinetic friction force").tunable(),
     p(
         "static_friction_ratio",
         "1",
         1.0,
         ParamKind::Real,
         "static over kinetic friction Fs/F, >= 1",
-    ),
+    )
+    .tunable(),
     p(
         "friction_law",
         "",
@@ -178,7 +186,8 @@ pub const PARAMETERS: [ParamInfo; 15] = [
         1000.0,
         ParamKind::Real,
         "slope parameter a of the smoothed friction laws",
-    ),
+    )
+    .tunable(),
     p(
         "excitation",
         "",
@@ -222,6 +231,13 @@ const fn p(
         default,
         kind,
         description,
+        tunable: false,
+    }
+}
+
+impl ParamInfo {
+    const fn tunable(self) -> Self {
+        ParamInfo { tunable: true, ..self }
     }
 }
 
@@ -272,7 +288,7 @@ pub enum ParamError {
     /// The parameters give no usable time scale (e.g. k1 = k2 = 0 with pulse_duration = 0, or
     /// a natural period beyond [`MAX_MAGNITUDE`] seconds).
     NoTimeScale,
-    /// A step that is not finite and > 0.
+    /// A step that is not > 0 and at most [`MAX_MAGNITUDE`] s.
     BadStep {
         value: f64,
     },
@@ -290,6 +306,18 @@ pub enum ParamError {
         limit: f64,
         scalar: &'static str,
     },
+    /// A caller's step that would take more than `limit` work units (see [`crate::work`]).
+    TooMuchWork {
+        work: Work,
+        limit: f64,
+    },
+    /// A parameter that is not [`ParamInfo::tunable`] was changed during a run.
+    NotTunable {
+        name: &'static str,
+    },
+    /// Parameters taken during a run ([`crate::Simulator::retune`]) under which the run's
+    /// state has outputs beyond the scalar's range (a stiff spring on a mass far away).
+    StateBeyondRange,
 }
 
 impl ParamError {
@@ -301,11 +329,16 @@ impl ParamError {
             | ParamError::MustBeNonNegative { name, .. }
             | ParamError::NotAnOption { name, .. }
             | ParamError::TooLarge { name, .. }
-            | ParamError::TooSmall { name, .. } => Some(name),
+            | ParamError::TooSmall { name, .. }
+            | ParamError::NotTunable { name } => Some(name),
             ParamError::StaticBelowKinetic { .. } => Some("static_friction_ratio"),
             ParamError::NoTimeScale => Some("pulse_duration"),
             ParamError::TooStiff { .. } => Some("smoothing"),
-            ParamError::UnknownName | ParamError::BadStep { .. } | ParamError::TooFastForScalar { .. } => None,
+            ParamError::UnknownName
+            | ParamError::BadStep { .. }
+            | ParamError::TooFastForScalar { .. }
+            | ParamError::TooMuchWork { .. }
+            | ParamError::StateBeyondRange => None,
         }
     }
 }
@@ -340,7 +373,9 @@ impl fmt::Display for ParamError {
                 f,
                 "parameter `pulse_duration` is 0 (one natural period) but the system has no stiffness to give a period of at most {MAX_MAGNITUDE:e} s; set pulse_duration > 0"
             ),
-            ParamError::BadStep { value } => write!(f, "the step must be finite and > 0 (got {value})"),
+            ParamError::BadStep { value } => {
+                write!(f, "the step must be > 0 and at most {MAX_MAGNITUDE:e} s (got {value})")
+            }
             ParamError::TooStiff { stiffness, step, limit } => write!(
                 f,
                 "the smoothed friction law is too stiff: its rate F·smoothing/m (times 2/√π for erf) is {stiffness:e} 1/s, \
@@ -354,11 +389,44 @@ impl fmt::Display for ParamError {
                  that {scalar} arithmetic can step (its Taylor terms would overflow); soften k1/k2, add mass, \
                  lengthen the pulse, or run in f64"
             ),
+            ParamError::TooMuchWork { work, limit } => {
+                write!(f, "too much work per step: {work}, more than the limit of {limit:.3e} work units per step; ")?;
+                if work.stiffness > 0.0 {
+                    f.write_str("lower `smoothing` or `F`, or use the exact law (friction_law = 0)")
+                } else if work.step_set_by == StepSetBy::MaxInternalStep {
+                    f.write_str("raise `max_internal_step` (0: automatic) or make the step shorter")
+                } else {
+                    let (_, names) = work.leading_term.describe(work.configuration);
+                    write!(f, "make the system slower (change {names}) or the step shorter")
+                }
+            }
+            ParamError::StateBeyondRange => f.write_str(
+                "under these parameters the run's state (its displacements and velocities) has outputs beyond the \
+                 arithmetic's range; change them earlier in the run, or less",
+            ),
+            ParamError::NotTunable { name } => write!(
+                f,
+                "parameter `{name}` cannot change during a run; only the masses, stiffnesses, dampers and friction \
+                 ({TunableNames}) can"
+            ),
         }
     }
 }
 
 impl core::error::Error for ParamError {}
+
+/// The names of the [`ParamInfo::tunable`] parameters, comma-separated, for messages (a
+/// `Display` rather than a string: the core does not allocate).
+pub struct TunableNames;
+
+impl fmt::Display for TunableNames {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (k, p) in PARAMETERS.iter().filter(|p| p.tunable).enumerate() {
+            write!(f, "{}{}", if k > 0 { ", " } else { "" }, p.name)?;
+        }
+        Ok(())
+    }
+}
 
 fn option<E: Copy>(name: &'static str, value: f64, opts: &[(i32, E)]) -> Result<E, ParamError> {
     opts.iter()

@@ -258,7 +258,7 @@ mod tests {
         let tp = p.effective_pulse_duration();
         let mut sim = Simulator::<f64>::new(&p, tp / 300.0).unwrap();
         for _ in 0..2000 {
-            sim.step();
+            sim.step().unwrap();
             let x = sim.state().x;
             let steps = &sim.tables.steps;
             for mode in Mode::ALL {

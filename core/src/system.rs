@@ -116,8 +116,40 @@ pub(crate) struct ContinuousSystem {
     pub rho: f64,
 }
 
-impl ContinuousSystem {
+/// The terms of the bound on the system's rates ([`ContinuousSystem::rho`]).
+pub(crate) struct Rates {
+    /// The fastest undamped natural frequency, rad/s.
+    pub natural: f64,
+    /// The fastest damping rate (c1 + c2)/m, 1/s.
+    pub damping: f64,
+    /// The pulse's Ω = 2π/T_p, rad/s (0 for an external input).
+    pub pulse: f64,
+}
+
+impl Rates {
     pub fn of(p: &Params) -> Self {
+        let two = p.configuration == Configuration::TwoDof;
+        let (_, w2max) = p.natural_frequencies_squared();
+        let tp = p.effective_pulse_duration();
+        Rates {
+            natural: libm::sqrt(w2max.max(0.0)),
+            damping: (p.c1 + p.c2) / if two { p.m1.min(p.m2) } else { p.m1 },
+            pulse: if p.excitation == Excitation::VersedSine && tp > 0.0 {
+                2.0 * core::f64::consts::PI / tp
+            } else {
+                0.0
+            },
+        }
+    }
+
+    /// ρ = natural + 2·damping + pulse, 1/s.
+    pub fn bound(&self) -> f64 {
+        self.natural + 2.0 * self.damping + self.pulse
+    }
+}
+
+impl ContinuousSystem {
+    pub fn of(p: &Params, rates: &Rates) -> Self {
         let two = p.configuration == Configuration::TwoDof;
         let (fz, fv, fm) = if two { (Z2, V2, p.m2) } else { (Z1, V1, p.m1) };
         let tp = p.effective_pulse_duration();
@@ -165,9 +197,7 @@ impl ContinuousSystem {
         let r_stick_dot: [f64; N] =
             core::array::from_fn(|j| (0..N).map(|i| if held(i) { 0.0 } else { r_stick[i] * a[(i, j)] }).sum());
 
-        let (_, w2max) = p.natural_frequencies_squared();
-        let damping_rate = (p.c1 + p.c2) / if two { p.m1.min(p.m2) } else { p.m1 };
-        let rho = libm::sqrt(w2max.max(0.0)) + 2.0 * damping_rate + omega;
+        let rho = rates.bound();
         ContinuousSystem {
             a,
             fz,

@@ -25,13 +25,13 @@ fn undamped_resonance_matches_closed_form_everywhere() {
             let exact_v = 5.0 * t.sin() - 2.5 * t.sin() - 2.5 * t * t.cos();
             let o = sim.outputs();
             worst = worst.max((o.x1 - exact).abs()).max((o.v1 - exact_v).abs());
-            sim.step();
+            sim.step().unwrap();
         }
         assert!(worst < 1e-11, "h = 2π/{n}: {worst:e}");
         // Peak at tan t = t (t = 4.4934…): 10 × 1.7051431192…
         let mut sim = Simulator::<f64>::new(&p, h).unwrap();
         for _ in 0..n {
-            sim.step();
+            sim.step().unwrap();
         }
         assert!(
             (sim.outputs().peak_x1 - 17.051431192407).abs() < 1e-10,

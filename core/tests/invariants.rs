@@ -55,9 +55,9 @@ fn energy_balance_base_work_equals_kinetic_potential_friction_and_damping() {
                 prev.0 = 0.0; // a_b = 0 just after the pulse
             }
             for _ in 0..n / 2 {
-                sim.step();
+                sim.step().unwrap();
                 let mid = sample(&sim);
-                sim.step();
+                sim.step().unwrap();
                 let mut end = sample(&sim);
                 if segment == 0 && (sim.time() - tp).abs() < 1e-9 {
                     // Last node of the pulse: the base acceleration just before T_p is amp·1.
@@ -97,7 +97,7 @@ fn event_count_and_exact_peaks_are_independent_of_the_step() {
         let count = |n: usize| {
             let mut sim = Simulator::<f64>::new(&p, 3.0 * tp / n as f64).unwrap();
             for _ in 0..n {
-                sim.step();
+                sim.step().unwrap();
             }
             (
                 sim.outputs().events,
@@ -127,8 +127,8 @@ fn f32_agrees_with_f64() {
         let mut b = Simulator::<f32>::new(&p, tp / 500.0).unwrap();
         let mut worst = 0.0f64;
         for _ in 0..1500 {
-            a.step();
-            b.step();
+            a.step().unwrap();
+            b.step().unwrap();
             let (oa, ob) = (a.outputs().to_array(), b.outputs().to_array());
             // displacements x_base, x1, x2 and the peaks
             for i in [0, 3, 6, 11, 12] {
@@ -147,7 +147,7 @@ fn any_step_sequence_gives_the_same_trajectory() {
         let tp = p.effective_pulse_duration();
         let mut a = Simulator::<f64>::new(&p, tp / 1000.0).unwrap();
         for _ in 0..3000 {
-            a.step();
+            a.step().unwrap();
         }
         let mut b = Simulator::<f64>::new(&p, tp / 37.0).unwrap();
         let mut t = 0.0;
@@ -159,7 +159,7 @@ fn any_step_sequence_gives_the_same_trajectory() {
             k += 1;
         }
         let mut c = Simulator::<f64>::new(&p, 3.0 * tp).unwrap();
-        c.step();
+        c.step().unwrap();
         let (oa, ob, oc) = (a.outputs().to_array(), b.outputs().to_array(), c.outputs().to_array());
         for i in 0..oa.len() {
             let tol = 1e-9 * (1.0 + oa[i].abs());
@@ -190,7 +190,7 @@ fn a1_alone_equals_the_a1_output_bit_for_bit() {
                 "{conf} {law} {:?}",
                 sim.mode()
             );
-            sim.step();
+            sim.step().unwrap();
         }
     }
 }
@@ -230,7 +230,7 @@ fn runs_agree_with_single_steps() {
             if k == change {
                 one.set_friction(new_f).unwrap();
             }
-            one.step_internal();
+            one.step_internal().unwrap();
             expected.push(one.a1());
         }
         let (mut got, mut runs_taken) = (Vec::with_capacity(steps), 0);
@@ -241,7 +241,7 @@ fn runs_agree_with_single_steps() {
             let before = got.len();
             let limit = if before < change { change } else { steps };
             let mode = runs.simulator().mode();
-            let n = runs.step_internals(limit - before, |a| got.push(a));
+            let n = runs.step_internals(limit - before, |a| got.push(a)).unwrap();
             assert_eq!(got.len(), before + n, "{p:?}: one a1 per step");
             if n > 1 {
                 runs_taken += 1;

@@ -10,7 +10,7 @@ fn peak_over_pulse(set: &[(&str, f64)], steps: usize) -> (f64, u32) {
     let tp = p.effective_pulse_duration();
     let mut sim = Simulator::<f64>::new(&p, tp / steps as f64).unwrap();
     for _ in 0..steps {
-        sim.step();
+        sim.step().unwrap();
     }
     let o = sim.outputs();
     (o.peak_x1 / p.pulse_amplitude, o.events)

@@ -1,6 +1,6 @@
 //! Bad input gets a typed error, and no input makes the core panic.
 
-use isolator_core::{ParamError, Params, Simulator, StepError, PARAMETERS};
+use isolator_core::{ParamError, Params, Simulator, State, StepError, MAX_TIME, PARAMETERS};
 
 #[test]
 fn invalid_parameters_are_typed_errors_that_name_the_parameter() {
@@ -87,7 +87,7 @@ fn a_system_too_fast_for_f32_is_refused_in_f32_and_stepped_in_f64() {
     assert!(e.to_string().contains("f32"), "{e}");
     let mut sim = Simulator::<f64>::new(&p, h).unwrap();
     for _ in 0..1000 {
-        sim.step();
+        sim.step().unwrap();
     }
     assert!(sim.outputs().to_array().iter().all(|v| v.is_finite()));
     // The headline sets stay well inside f32's range.
@@ -116,7 +116,33 @@ fn bad_steps_and_inputs_are_refused_and_change_nothing() {
     assert_eq!(sim.set_base_acceleration(f64::NAN), Err(StepError::BadInput));
     let mut s = sim.state();
     s.x[2] = f64::NAN;
-    assert_eq!(sim.set_state(&s), Err(StepError::BadInput));
+    assert_eq!(sim.set_state(&s), Err(StepError::BadState));
+}
+
+/// Regression (core_params fuzzer, the long run): a held input beyond the inputs' bound, set
+/// at t = 0, then held by a step (which checks nothing), took the base to 1e300 m in one
+/// internal step and the outputs to NaN. It is refused like the same value given to advance.
+#[test]
+fn a_held_input_beyond_range_is_refused_when_set() {
+    for a in [-1.1978112849941673e307, 2e12, f64::INFINITY] {
+        let p = Params {
+            excitation: isolator_core::Excitation::External,
+            pulse_duration: 1.0,
+            ..Default::default()
+        };
+        let mut sim = Simulator::<f64>::new(&p, 0.01).unwrap();
+        let before = sim.state();
+        assert_eq!(sim.set_base_acceleration(a), Err(StepError::BadInput), "{a}");
+        assert_eq!(sim.state(), before);
+        sim.step_internal().unwrap();
+        assert!(sim.outputs().to_array().iter().all(|v| v.is_finite()));
+    }
+    let mut sim = Simulator::<f32>::new(&Params::default(), 0.01).unwrap();
+    assert_eq!(
+        sim.set_base_acceleration(1e12),
+        Ok(()),
+        "ignored by the pulse, but in range"
+    );
 }
 
 #[test]
@@ -129,8 +155,8 @@ fn configure_in_place_equals_new_and_a_refused_configuration_changes_nothing() {
     assert_eq!(sim.advance(h, 0.0, 0.0), Err(StepError::TooLong));
     sim.configure(&p, h).unwrap();
     for _ in 0..300 {
-        sim.step();
-        fresh.step();
+        sim.step().unwrap();
+        fresh.step().unwrap();
     }
     assert_eq!(sim.state(), fresh.state());
     let before = sim.state();
@@ -143,8 +169,8 @@ fn configure_in_place_equals_new_and_a_refused_configuration_changes_nothing() {
     assert!(matches!(sim.configure(&p, f64::NAN), Err(ParamError::BadStep { .. })));
     assert_eq!(sim.state(), before);
     assert_eq!(sim.params(), &p);
-    sim.step();
-    fresh.step();
+    sim.step().unwrap();
+    fresh.step().unwrap();
     assert_eq!(sim.state(), fresh.state());
 }
 
@@ -224,4 +250,90 @@ fn random_parameters_steps_and_inputs_never_panic_and_stay_finite() {
         valid > 500 && runs_with_events > 50 && checked32 > 5000,
         "coverage: {valid} valid runs, {runs_with_events} with events, {checked32} f32 advances"
     );
+}
+
+/// Fuzzing findings (target core_params, #21): a finite but huge state was accepted and its
+/// outputs (k·x/m) or its next step were not finite; a step or an advance so long that it moves
+/// a mass with no spring beyond f32's range was accepted. Now each is refused, changing nothing.
+#[test]
+fn states_and_steps_beyond_the_scalars_range_are_refused() {
+    let h = 0.015426658093970591;
+    let mut sim = Simulator::<f64>::new(&Params::default(), h).unwrap();
+    let before = sim.state();
+    for (index, value) in [(0, -7.261270309443668e307), (2, -4.185805088655234e307), (2, 1e13)] {
+        let mut s = before;
+        s.x[index] = value;
+        assert_eq!(sim.set_state(&s), Err(StepError::BadState), "x[{index}] = {value:e}");
+        assert_eq!(sim.state(), before);
+    }
+    sim.step().unwrap();
+    assert!(sim.outputs().to_array().iter().all(|v| v.is_finite()));
+    assert!(matches!(
+        Simulator::<f64>::new(&Params::default(), 1e13),
+        Err(ParamError::BadStep { .. })
+    ));
+
+    // No spring, no friction, the largest input: in f32 an advance of 1e19 s (within the work
+    // limit at a step of 1e12 s) would move the mass by 5e49 m; a call is at most 1e12 s.
+    let mut p = Params::default();
+    for (name, value) in [
+        ("excitation", 0.0),
+        ("k1", 0.0),
+        ("k2", 0.0),
+        ("F", 0.0),
+        ("pulse_duration", 1.0),
+    ] {
+        p.set(name, value).unwrap();
+    }
+    let mut sim = Simulator::<f32>::new(&p, 1e11).unwrap();
+    let before = sim.state();
+    assert_eq!(sim.advance(1e19, 1e12, 1e12), Err(StepError::TooLong));
+    assert_eq!(sim.state(), before);
+
+    // Calls of 1e11 s each, the input held at its bound: the 27th of 1e12 s would have taken
+    // x_base to infinity (1e12·(2.7e13)²/2 > 3.4e38); the time ends at MAX_TIME instead.
+    sim.set_base_acceleration(1e12).unwrap();
+    for call in 0.. {
+        let before = sim.state();
+        let result = if call % 2 == 0 {
+            sim.step()
+        } else {
+            sim.advance(1e11, 1e12, 1e12)
+        };
+        assert!(sim.outputs().to_array().iter().all(|v| v.is_finite()), "call {call}");
+        if let Err(e) = result {
+            assert_eq!(e, StepError::PastEnd);
+            assert_eq!(sim.state(), before, "a refused call changes nothing");
+            assert!(f64::from(sim.time()) > MAX_TIME - 1.5e11, "refused at {} s", sim.time());
+            assert!(format!("{e}").contains("1e12 s"), "{e}");
+            break;
+        }
+    }
+    assert_eq!(sim.step_internal(), Err(StepError::PastEnd));
+}
+
+#[test]
+fn a_state_past_the_end_of_time_or_with_the_base_beyond_range_is_refused() {
+    let mut sim = Simulator::<f64>::new(&Params::default(), 1e-3).unwrap();
+    let good = sim.state();
+    for (what, change) in [
+        (
+            "time past the end",
+            (|s: &mut State<f64>| s.t = MAX_TIME * 1.5) as fn(&mut State<f64>),
+        ),
+        ("negative time", |s| s.t = -1.0),
+        ("base displacement", |s| s.ub = 1e13),
+        ("base velocity", |s| s.vb = -1e13),
+    ] {
+        let mut s = good;
+        change(&mut s);
+        let e = sim.set_state(&s).unwrap_err();
+        assert_eq!(e, StepError::BadState, "{what}");
+        assert!(format!("{e}").contains("state"), "{what}: {e}");
+        assert_eq!(sim.state(), good, "{what}");
+    }
+    let mut s = good;
+    s.t = MAX_TIME;
+    sim.set_state(&s).unwrap();
+    assert_eq!(sim.step(), Err(StepError::PastEnd));
 }

@@ -92,7 +92,7 @@ fn case_hash<T: Real>(p: &Params) -> u64 {
                 sim.advance(T::of(dt), a(t), a(t + dt)).unwrap();
             }
         } else {
-            sim.step();
+            sim.step().unwrap();
         }
         hash.state(&sim.state());
         let o = sim.outputs().to_array();
@@ -109,31 +109,31 @@ fn every_path_of_the_stepper_gives_the_same_bits_as_before() {
     // not to the bit (see `peak_rows_agree_with_the_series`).
     let expected: &[(u64, u64)] = if cfg!(feature = "peak-rows") {
         &[
-            (0x1e6dc7359783e47d, 0xbec8b24c7ef2aae2), // headline
-            (0x57eab9d50f29a701, 0xe65e131096d6a66c), // sliding
-            (0xde1aa24c65776dcc, 0x41ad41bcb0ed1981), // stiff k2, sticks
-            (0xdeed498e06998363, 0x630a90d4bbcea2ce), // soft k2
-            (0xe95be7e2224b12cc, 0xd808a38b4110fdf1), // free
-            (0x6f5809415944f3d0, 0x11c6b9b66a2f6f2b), // single-DOF
-            (0xef1bdbcf5dd7168e, 0xaea7bba204908525), // single-DOF, static above kinetic
-            (0x8a742a190f3c5ae5, 0x88a8d6e07fb01188), // damped
-            (0xa80c77219613ef55, 0x43e21c142adfdbaf), // erf
-            (0x9dc2e12fc981ca81, 0xd51df9301541796f), // tanh
-            (0x9c505925d1d36a59, 0x5ecd744546a8fdf7), // external
+            (0xbbca84040eb3c2f0, 0x2c1d806291ee3a91), // headline
+            (0x8260adcc27606621, 0x91550d2fa62e2b51), // sliding
+            (0xbdfc6e97511e17f9, 0x09ffc2196caf8ba0), // stiff k2, sticks
+            (0x9262abbf73c7b919, 0xd557a6d7284841e6), // soft k2
+            (0x87abcfc299914f1c, 0xe300968363390420), // free
+            (0x2ae021ab46bf7962, 0xdd91fb87c1d2bcb9), // single-DOF
+            (0x4689bc4c6852f88f, 0xb93419ae29233643), // single-DOF, static above kinetic
+            (0x701eb460dc1f73b0, 0x5a6c975d7a05bb89), // damped
+            (0xc1be51c1a2d5acb3, 0x160f4b85380172f1), // erf
+            (0x96b22ca97baabaed, 0xe9821feb718978bf), // tanh
+            (0xfe34aba327cd7c15, 0x07d606b6913eaf43), // external
         ]
     } else {
         &[
-            (0x1e6dc7359783e47d, 0xbec8b24c7ef2aae2), // headline
-            (0x57eab9d50f29a701, 0xe65e131096d6a66c), // sliding
-            (0xde1aa24c65776dcc, 0x41ad41bcb0ed1981), // stiff k2, sticks
-            (0xdeed498e06998363, 0x630a90d4bbcea2ce), // soft k2
-            (0x2545f104b99fbbec, 0xd808a38b4110fdf1), // free
-            (0x6f5809415944f3d0, 0x11c6b9b66a2f6f2b), // single-DOF
-            (0xef1bdbcf5dd7168e, 0xaea7bba204908525), // single-DOF, static above kinetic
-            (0x8a742a190f3c5ae5, 0x88a8d6e07fb01188), // damped
-            (0xa80c77219613ef55, 0x43e21c142adfdbaf), // erf
-            (0x9dc2e12fc981ca81, 0xd51df9301541796f), // tanh
-            (0x9c505925d1d36a59, 0xe5200032bbf5ecf7), // external
+            (0xbbca84040eb3c2f0, 0x2c1d806291ee3a91), // headline
+            (0x8260adcc27606621, 0x91550d2fa62e2b51), // sliding
+            (0xbdfc6e97511e17f9, 0x09ffc2196caf8ba0), // stiff k2, sticks
+            (0x9262abbf73c7b919, 0xd557a6d7284841e6), // soft k2
+            (0x9a23443d0bcd0a78, 0xe300968363390420), // free
+            (0x2ae021ab46bf7962, 0xdd91fb87c1d2bcb9), // single-DOF
+            (0x4689bc4c6852f88f, 0xb93419ae29233643), // single-DOF, static above kinetic
+            (0x701eb460dc1f73b0, 0x5a6c975d7a05bb89), // damped
+            (0xc1be51c1a2d5acb3, 0x160f4b85380172f1), // erf
+            (0x96b22ca97baabaed, 0xe9821feb718978bf), // tanh
+            (0xfe34aba327cd7c15, 0x2e0fbabf4abbfb83), // external
         ]
     };
     let got: Vec<(u64, u64)> = CASES
@@ -176,7 +176,7 @@ fn a_sweeps_runs_give_the_same_bits_as_before() {
             if taken >= steps / 3 && taken < steps / 3 + 8 {
                 sweep.set_friction(p.F + 0.75).unwrap();
             }
-            taken += sweep.step_internals(steps - taken, |a| hash.real(a));
+            taken += sweep.step_internals(steps - taken, |a| hash.real(a)).unwrap();
         }
         hash.state(&sweep.simulator().state());
         got.push(hash.0);

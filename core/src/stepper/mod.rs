@@ -26,9 +26,10 @@ mod smooth;
 pub(crate) mod tables;
 
 use crate::outputs::Outputs;
-use crate::params::{FrictionLaw, ParamError, Params, MAX_MAGNITUDE};
+use crate::params::{FrictionLaw, ParamError, Params, MAX_MAGNITUDE, PARAMETERS};
 use crate::scalar::Real;
-use crate::system::{ContinuousSystem, Mode, System, HC, HS, N, ONE, V1, V2, Z1, Z2};
+use crate::system::{ContinuousSystem, Mode, Rates, System, HC, HS, N, ONE, V1, V2, Z1, Z2};
+use crate::work::{Work, MAX_WORK_PER_CALL};
 use screen::Quiet;
 use serde::{Deserialize, Serialize};
 use tables::{Flows, Tables};
@@ -38,15 +39,14 @@ use tables::{Flows, Tables};
 /// work per step (a real system with F > 0 never needs more than two or three).
 pub const MAX_EVENTS_PER_STEP: u32 = 8;
 
-/// Longest advance accepted in one call, in internal steps (about a second of work), so that
-/// no call can hang its caller (an FMU importer, the firmware's host).
-pub const MAX_INTERNAL_STEPS_PER_CALL: f64 = 1.0e7;
-
-/// Largest number of RK4 sub-steps per internal step for the smoothed laws.
-pub(crate) const MAX_RK4_SUBSTEPS: f64 = 1.0e6;
-
 /// Steepest ramp of the external input per m/s² of [`MAX_MAGNITUDE`], 1/s.
 const MAX_RAMP_RATE: f64 = 1.0e6;
+
+/// The end of every run, s (about 31,700 years). Up to it, from a state within
+/// [`MAX_MAGNITUDE`] (m, m/s) and inputs within theirs, even a free mass moves less than
+/// 1e36 m, inside f32's range; past it a held input of 1e12 m/s² takes f32 to infinity (at
+/// 2.7e13 s). A call that would pass it is refused ([`StepError::PastEnd`]).
+pub const MAX_TIME: f64 = MAX_MAGNITUDE;
 
 /// A stick–slip transition.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -64,8 +64,13 @@ pub enum StepError {
     BadStep,
     /// The base acceleration input is not finite, too large or ramps too fast.
     BadInput,
-    /// The step spans more than [`MAX_INTERNAL_STEPS_PER_CALL`] internal steps.
+    /// The step takes more work than the limit the simulator was configured with (by default
+    /// [`MAX_WORK_PER_CALL`] units; see [`crate::work`]).
     TooLong,
+    /// The step would take the time past [`MAX_TIME`].
+    PastEnd,
+    /// A state given to [`Simulator::set_state`] is not one these parameters can be in.
+    BadState,
 }
 
 impl core::fmt::Display for StepError {
@@ -77,9 +82,20 @@ impl core::fmt::Display for StepError {
                 "the base acceleration a_in must be finite, within {MAX_MAGNITUDE:e} m/s², and ramp by at most {:e} m/s³",
                 MAX_MAGNITUDE * MAX_RAMP_RATE
             ),
-            StepError::TooLong => write!(
+            StepError::TooLong => f.write_str(
+                "the step takes more internal steps (work units) than the simulator's work limit allows in one call; \
+                 advance in shorter calls",
+            ),
+            StepError::PastEnd => write!(
                 f,
-                "the step spans more than {MAX_INTERNAL_STEPS_PER_CALL:e} internal steps; advance in shorter calls"
+                "the step would take the time past {MAX_TIME:e} s, the end of every run (beyond it the motion \
+                 could leave the arithmetic's range)"
+            ),
+            StepError::BadState => write!(
+                f,
+                "the state is not one of these parameters: each value must be finite, the motion within \
+                 {MAX_MAGNITUDE:e} (m, m/s), the time within 0 to {MAX_TIME:e} s, every output finite, and the \
+                 mode one this configuration has"
             ),
         }
     }
@@ -154,14 +170,20 @@ impl<T: Real> Simulator<T> {
     };
 
     /// [`Simulator::new`] in place, without simulator-sized temporaries (the firmware builds
-    /// one in a static with a 4 KiB stack). On error the simulator is unchanged; on success
-    /// it is at rest at t = 0.
+    /// one in a static with a 4 KiB stack), within the host's work limit [`MAX_WORK_PER_CALL`].
+    /// On error the simulator is unchanged; on success it is at rest at t = 0.
     pub fn configure(&mut self, params: &Params, h: f64) -> Result<(), ParamError> {
+        self.configure_within(params, h, MAX_WORK_PER_CALL)
+    }
+
+    /// [`Simulator::configure`] for a caller with its own budget: refuses a set whose step of
+    /// `h` (s) takes more than `limit` work units (see [`crate::work`]), and so does every later
+    /// advance longer than `limit` allows.
+    pub fn configure_within(&mut self, params: &Params, h: f64, limit: f64) -> Result<(), ParamError> {
         params.validate()?;
-        if !(h.is_finite() && h > 0.0) {
-            return Err(ParamError::BadStep { value: h });
-        }
-        let continuous = ContinuousSystem::of(params);
+        let rates = Rates::of(params);
+        let work = Work::with_rates(params, h, &rates)?;
+        let continuous = ContinuousSystem::of(params, &rates);
         // Faster, and the series' terms would overflow T (f32: about 1e3 1/s).
         if !(continuous.rho <= T::MAX_RATE) {
             return Err(ParamError::TooFastForScalar {
@@ -170,11 +192,13 @@ impl<T: Real> Simulator<T> {
                 scalar: T::NAME,
             });
         }
+        // Before the exponentials: a refusal in microseconds.
+        work.within(limit)?;
         let mut flows = Flows::ZERO;
-        flows.compute(params, &continuous, h)?;
+        flows.compute(&continuous, work.internal_step)?;
         // Validated and computed: from here on nothing fails.
         self.system.set(params, &continuous);
-        self.tables.set(&continuous, &self.system, h, &flows);
+        self.tables.set(&continuous, &self.system, &work, &flows, limit);
         self.system.set_friction(params.F)?;
         self.tables.set_friction(self.system.f_kin);
         self.reset();
@@ -256,8 +280,10 @@ impl<T: Real> Simulator<T> {
         self.s
     }
 
-    /// Restores a state taken from a simulator with the same parameters.
-    /// Rejects one that is not finite or whose mode is impossible for these parameters.
+    /// Restores a state taken from a simulator with the same parameters. Rejects
+    /// ([`StepError::BadState`]) one that is not finite, whose motion (the masses' and the
+    /// base's) is beyond [`MAX_MAGNITUDE`] (m, m/s, m/s²), whose time is past [`MAX_TIME`],
+    /// whose outputs are not finite, or whose mode is impossible for these parameters.
     pub fn set_state(&mut self, s: &State<T>) -> Result<(), StepError> {
         let finite =
             s.x.iter()
@@ -268,20 +294,88 @@ impl<T: Real> Simulator<T> {
             Mode::Free => !self.system.has_modes(),
             _ => self.system.has_modes(),
         };
-        if !finite || !mode_ok || s.x[ONE] != T::one() || s.t < T::zero() {
-            return Err(StepError::BadInput);
+        // Displacements (m), velocities (m/s) and the input's value within the parameters'
+        // range, its ramp within the inputs': a state an advance can come from.
+        let limit = T::of(MAX_MAGNITUDE);
+        let bounded = [Z1, Z2, V1, V2, HC].iter().all(|&i| s.x[i].abs() <= limit)
+            && s.ub.abs() <= limit
+            && s.vb.abs() <= limit
+            && s.x[HS].abs() <= limit * T::of(MAX_RAMP_RATE);
+        let in_time = s.t >= T::zero() && s.t <= T::of(MAX_TIME);
+        if !finite || !bounded || !in_time || !mode_ok || s.x[ONE] != T::one() {
+            return Err(StepError::BadState);
         }
-        self.s = *s;
+        let before = core::mem::replace(&mut self.s, *s);
+        // Finite, but so large that an output (an acceleration k·x/m, the friction work) is not.
+        if !self.outputs_finite() {
+            self.s = before;
+            return Err(StepError::BadState);
+        }
         Ok(())
     }
 
     /// Changes the kinetic friction force F (N) during a run (semi-active friction), without
     /// recomputing any exponential: the slip flows depend on F only through their constant
-    /// column. On error nothing changes.
+    /// column. A smoothed law's stiffness grows with F, and with it the work of a call: an F
+    /// that needs more than the work limit per step is refused. On error nothing changes.
     pub fn set_friction(&mut self, f: f64) -> Result<(), ParamError> {
+        let mut longest_call = self.tables.longest_call;
+        if self.system.params.friction_law != FrictionLaw::Coulomb {
+            let mut p = self.system.params;
+            p.set("F", f)?;
+            let work = Work::of(&p, self.tables.step.as_f64())?;
+            work.within(self.tables.work_limit)?;
+            longest_call = T::of(work.longest_call(self.tables.work_limit));
+        }
         let had_modes = self.system.has_modes();
         self.system.set_friction(f)?;
         self.tables.set_friction(self.system.f_kin);
+        self.tables.longest_call = longest_call;
+        self.settle_mode(had_modes);
+        Ok(())
+    }
+
+    /// Changes the isolator's physical parameters during a run: those [`crate::ParamInfo::tunable`]
+    /// (masses, stiffnesses, dampers, friction), any number at once. The system and its flows
+    /// are recomputed for the same step and work limit; the time, the motion, the peaks and the
+    /// counts go on, and the mode where it is still possible (a stuck mass breaks loose if the
+    /// new friction cannot hold it). The pulse under way keeps its length: a `pulse_duration`
+    /// of 0 stays the first natural period of the parameters the run started with, and
+    /// [`Simulator::params`] then shows that length. Refuses a change of any other parameter
+    /// ([`ParamError::NotTunable`]), a set [`Simulator::configure_within`] would refuse, and
+    /// one under which the state's outputs are not finite ([`ParamError::StateBeyondRange`]);
+    /// on error nothing changes.
+    pub fn retune(&mut self, params: &Params) -> Result<(), ParamError> {
+        // Both with the length of the pulse under way (0 means T1, which new masses change).
+        let mut now = self.system.params;
+        now.pulse_duration = now.effective_pulse_duration();
+        let mut next = *params;
+        if next.pulse_duration == 0.0 {
+            next.pulse_duration = now.pulse_duration;
+        }
+        for (i, info) in PARAMETERS.iter().enumerate().filter(|(_, p)| !p.tunable) {
+            if next.get_index(i) != now.get_index(i) {
+                return Err(ParamError::NotTunable { name: info.name });
+            }
+        }
+        let (before, had_modes) = (self.clone(), self.system.has_modes());
+        self.configure_within(&next, self.tables.step.as_f64(), self.tables.work_limit)?;
+        // A fresh internal step: the new one may be shorter than what was left of the old.
+        self.s = State {
+            window_left: T::zero(),
+            window_events: 0,
+            ..before.s
+        };
+        self.settle_mode(had_modes);
+        if !self.outputs_finite() {
+            *self = before;
+            return Err(ParamError::StateBeyondRange);
+        }
+        Ok(())
+    }
+
+    /// After the friction changed: the mode the mass is in now, from the one it was in.
+    fn settle_mode(&mut self, had_modes: bool) {
         match (had_modes, self.system.has_modes()) {
             (true, false) => self.s.mode = Mode::Free,
             (false, true) => {
@@ -304,13 +398,14 @@ impl<T: Real> Simulator<T> {
                 }
             }
         }
-        Ok(())
     }
 
     /// Sets the held external base acceleration (m/s²) before the first step, so that the
-    /// outputs at t = 0 and the initial stick decision use it. Ignored for the pulse.
+    /// outputs at t = 0 and the initial stick decision use it. Ignored for the pulse. Refuses
+    /// ([`StepError::BadInput`]) a value that is not finite or beyond [`MAX_MAGNITUDE`], as
+    /// [`Simulator::advance`] does: the steps that hold it check nothing.
     pub fn set_base_acceleration(&mut self, a: T) -> Result<(), StepError> {
-        if !a.is_finite() {
+        if !(a.is_finite() && a.abs() <= T::of(MAX_MAGNITUDE)) {
             return Err(StepError::BadInput);
         }
         if !self.system.pulse() {
@@ -330,15 +425,30 @@ impl<T: Real> Simulator<T> {
     }
 
     /// One step of the length given to [`Simulator::new`], with the versed-sine pulse or the
-    /// held external input.
-    pub fn step(&mut self) {
-        self.step_by(self.tables.step);
+    /// held external input. Refused only past [`MAX_TIME`].
+    pub fn step(&mut self) -> Result<(), StepError> {
+        // `within_time` less its addition: the firmware's step is counted in instructions.
+        if !(self.s.t <= self.tables.last_step_start) {
+            return Err(StepError::PastEnd);
+        }
+        self.step_by(self.tables.step)
     }
 
     /// One internal step ([`Simulator::internal_step`]) like [`Simulator::step`]: for a caller
     /// that reads every internal step of a longer step (a sweep's acceleration figures).
-    pub fn step_internal(&mut self) {
-        self.step_by(self.tables.h);
+    pub fn step_internal(&mut self) -> Result<(), StepError> {
+        self.within_time(self.tables.h)?;
+        self.step_by(self.tables.h)
+    }
+
+    /// Refuses a step of `dt` (s) that would take the time past [`MAX_TIME`].
+    #[inline]
+    fn within_time(&self, dt: T) -> Result<(), StepError> {
+        if self.s.t + dt <= T::of(MAX_TIME) {
+            Ok(())
+        } else {
+            Err(StepError::PastEnd)
+        }
     }
 
     /// Advances by `dt` (s). For external excitation the base acceleration goes linearly from
@@ -394,7 +504,15 @@ impl<T: Real> Simulator<T> {
             peak_x2: self.s.peak[1],
             dissipated_energy: self.s.dissipated,
             events: self.s.events,
+            base_force: self.base_force(friction),
         }
+    }
+
+    /// The force the isolator exerts on its base, N: its spring and damper to mass 1, and
+    /// the reaction to `friction` (the force on the friction mass, which rubs on the base).
+    fn base_force(&self, friction: T) -> T {
+        let p = &self.system.params;
+        T::of(p.k1) * self.s.x[Z1] + T::of(p.c1) * self.s.x[V1] - friction
     }
 
     fn advance_inner(&mut self, dt: T, a_start: T, a_end: T, stop_at_event: bool) -> Result<Advance<T>, StepError> {
@@ -407,6 +525,7 @@ impl<T: Real> Simulator<T> {
         if !(dt <= self.tables.longest_call) {
             return Err(StepError::TooLong);
         }
+        self.within_time(dt)?;
         if !self.system.pulse() {
             // Bounds that keep every product in the flow finite.
             let slope = (a_end - a_start) / dt;
@@ -429,18 +548,29 @@ impl<T: Real> Simulator<T> {
         }
     }
 
-    /// [`Simulator::advance`] by `dt` (s), a multiple of the internal step, with nothing to
-    /// validate: the pulse, or an input held since the last step.
+    /// Are the state, the time and every output finite?
+    fn outputs_finite(&self) -> bool {
+        let s = &self.s;
+        s.x.iter().chain(&s.peak).all(|v| v.is_finite())
+            && [s.t, s.ub, s.vb, s.stuck_time, s.dissipated]
+                .iter()
+                .all(|v| v.is_finite())
+            && self.outputs().to_array().iter().all(|v| v.is_finite())
+    }
+
+    /// [`Simulator::advance`] by `dt` (s), a multiple of the internal step that ends by
+    /// [`MAX_TIME`] (the caller checks), with nothing to validate: the pulse, or an input held
+    /// since the last step.
     #[inline]
-    pub(crate) fn step_by(&mut self, dt: T) {
+    pub(crate) fn step_by(&mut self, dt: T) -> Result<(), StepError> {
         if !self.input_held() {
             let a = self.s.x[HC];
-            let _ = self.advance(dt, a, a);
-        } else {
-            let quiet = self.try_quiet_step(dt);
-            if quiet != Quiet::Taken {
-                let _ = self.advance_by_segments(dt, false, quiet == Quiet::Refused);
-            }
+            return self.advance(dt, a, a);
         }
+        let quiet = self.try_quiet_step(dt);
+        if quiet != Quiet::Taken {
+            self.advance_by_segments(dt, false, quiet == Quiet::Refused);
+        }
+        Ok(())
     }
 }

@@ -230,7 +230,7 @@ mod tests {
                     );
                 }
                 searched += (rows != [0.0; 3]) as u32;
-                sim.step();
+                sim.step().unwrap();
             }
             assert!(searched > 0, "{sets:?}: only {searched} steps with a peak inside");
         }

@@ -2,10 +2,11 @@
 //! classical RK4 on the free system plus the smooth friction force, with sub-steps short
 //! enough for the law's stiffness (at most [`MAX_RK4_SUBSTEPS`] per internal step).
 
-use super::{Simulator, MAX_RK4_SUBSTEPS};
+use super::Simulator;
 use crate::params::FrictionLaw;
 use crate::scalar::Real;
 use crate::system::{smoothed_stiffness, Vector, ONE};
+use crate::work::MAX_RK4_SUBSTEPS;
 
 impl<T: Real> Simulator<T> {
     /// Smoothed friction laws: classical RK4 with sub-steps short enough for their stiffness.

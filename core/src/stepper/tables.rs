@@ -2,17 +2,18 @@
 //! itself, the exact flows over it as step products, the Taylor series' matrices and bounds,
 //! and (feature `peak-rows`) the peak quantities' Taylor rows over a quiet step.
 
-use super::{MAX_INTERNAL_STEPS_PER_CALL, MAX_RK4_SUBSTEPS};
 use crate::expm::expm_minus_identity_in_place;
-use crate::params::{FrictionLaw, ParamError, Params};
+use crate::params::ParamError;
 use crate::scalar::Real;
 #[cfg(feature = "peak-rows")]
 use crate::scalar::MAX_TAYLOR_TERMS;
 use crate::series::{self, Series};
 use crate::step_matrix::StepMatrices;
+use crate::stepper::MAX_TIME;
 #[cfg(feature = "peak-rows")]
 use crate::system::{dot, HC, HS, Z1, Z2};
-use crate::system::{smoothed_stiffness, ContinuousSystem, Family, Matrix, Mode, System, N, ONE};
+use crate::system::{ContinuousSystem, Family, Matrix, Mode, System, N, ONE};
+use crate::work::Work;
 use nalgebra::{ArrayStorage, SMatrix};
 
 /// The solver's caches for one system and internal step.
@@ -23,8 +24,13 @@ pub(crate) struct Tables<T: Real> {
     /// The caller's step (s), and the internal step h that divides it evenly, s.
     pub step: T,
     pub h: T,
-    /// Longest advance accepted in one call, s (see [`MAX_INTERNAL_STEPS_PER_CALL`]).
+    /// Longest advance accepted in one call, s, within the work limit (units per call) it
+    /// was configured with.
     pub longest_call: T,
+    /// The latest time a [`crate::Simulator::step`] may start at, s: [`crate::MAX_TIME`] less
+    /// the caller's step (the one bound `step` checks).
+    pub last_step_start: T,
+    pub work_limit: f64,
     /// The Taylor series' growth rates over the moving states for the free (and sliding) and
     /// the stuck system, 1/s, and its norm weights (see the `series` module).
     pub growth: [T; 2],
@@ -63,30 +69,9 @@ impl Flows {
         stick: SMatrix::from_array_storage(ArrayStorage([[0.0; N]; N])),
     };
 
-    /// The internal step for a caller's step `h_max` (s), and the flows over it, in place (no
-    /// copies of them: the firmware's stack): h is half a radian of the fastest rate (so that
-    /// event checks by Hermite cubics and the Taylor series of the flow are both reliable), at
-    /// most `max_internal_step`, and divides `h_max` evenly.
-    pub fn compute(&mut self, p: &Params, c: &ContinuousSystem, h_max: f64) -> Result<(), ParamError> {
-        let h_auto = if c.rho > 0.0 { 0.5 / c.rho } else { f64::INFINITY };
-        let mut h = h_max.min(h_auto);
-        if p.max_internal_step > 0.0 {
-            h = h.min(p.max_internal_step);
-        }
-        let steps = libm::ceil(h_max / h).max(1.0);
-        if !(steps <= MAX_INTERNAL_STEPS_PER_CALL) {
-            return Err(ParamError::BadStep { value: h_max });
-        }
-        let h = h_max / steps;
-        let stiffness = smoothed_stiffness(p);
-        if p.friction_law != FrictionLaw::Coulomb && !(h * stiffness <= MAX_RK4_SUBSTEPS) {
-            return Err(ParamError::TooStiff {
-                stiffness,
-                step: h,
-                limit: MAX_RK4_SUBSTEPS,
-            });
-        }
-
+    /// The flows over the internal step `h` (s; [`Work::internal_step`](crate::Work)), in place
+    /// (no copies of them: the firmware's stack).
+    pub fn compute(&mut self, c: &ContinuousSystem, h: f64) -> Result<(), ParamError> {
         // Unit friction in the constant column: one exponential gives the free flow (the other
         // columns) and the friction column together.
         let mut work = [SMatrix::<f64, N, N>::zeros(); 2];
@@ -113,6 +98,8 @@ impl<T: Real> Tables<T> {
         step: T::ZERO,
         h: T::ZERO,
         longest_call: T::ZERO,
+        last_step_start: T::ZERO,
+        work_limit: 0.0,
         growth: [T::ZERO; 2],
         taylor_weights: [T::ONE; N],
         steps: StepMatrices::ZERO,
@@ -123,17 +110,20 @@ impl<T: Real> Tables<T> {
         peak_terms: [T::TAYLOR_TERMS; 2],
     };
 
-    /// Sets the tables of `system` (just set from `c`) for the caller's step `h_max` (s) and
+    /// Sets the tables of `system` (just set from `c`) for the caller's step (s) of `work` and
     /// the `flows` over its internal step, in place (no table-sized temporaries: the firmware's
     /// stack). The sliding modes' columns follow with [`Tables::set_friction`].
-    pub fn set(&mut self, c: &ContinuousSystem, system: &System<T>, h_max: f64, flows: &Flows) {
+    pub fn set(&mut self, c: &ContinuousSystem, system: &System<T>, work: &Work, flows: &Flows, work_limit: f64) {
+        let h_max = work.step;
         let h = flows.h;
         let a_fv: [f64; N] = core::array::from_fn(|j| c.a[(c.fv, j)]);
         self.steps.set_slip(&flows.slip_unit, c.fv, &a_fv, c.fm);
         self.steps.set_stick(&flows.stick, &c.r_stick, &c.r_stick_dot);
         self.step = T::of(h_max);
         self.h = T::of(h);
-        self.longest_call = T::of(h * MAX_INTERNAL_STEPS_PER_CALL);
+        self.longest_call = T::of(work.longest_call(work_limit));
+        self.last_step_start = T::of(MAX_TIME - h_max);
+        self.work_limit = work_limit;
         // Squares in f64, entry by entry (no matrix-sized temporaries: the firmware's stack).
         let [a2_free, a2_stick] = &mut self.a2;
         for i in 0..N {

@@ -74,8 +74,8 @@ impl<T: Real> SweepStepper<T> {
     /// Up to `max` (≥ 1) internal steps like [`Simulator::step_internal`], calling `each` with
     /// a1 (m/s²) after each of them; returns how many. One product takes a run of quiet steps
     /// and gives a1 after each (state and a1 agree with single steps to rounding); the rest
-    /// are single steps.
-    pub fn step_internals(&mut self, max: usize, mut each: impl FnMut(T)) -> usize {
+    /// are single steps. Refused, like a single step, only past [`crate::MAX_TIME`].
+    pub fn step_internals(&mut self, max: usize, mut each: impl FnMut(T)) -> Result<usize, crate::StepError> {
         // Each run checks the pulse end over its own span.
         if max > 1 && self.sim.input_held() && self.sim.quiet_mode() {
             let taken = match self.sim.s.mode {
@@ -83,12 +83,12 @@ impl<T: Real> SweepStepper<T> {
                 _ => self.quiet_run(max, &mut each),
             };
             if taken > 0 {
-                return taken;
+                return Ok(taken);
             }
         }
-        self.sim.step_internal();
+        self.sim.step_internal()?;
         each(self.sim.a1());
-        1
+        Ok(1)
     }
 
     /// A stuck run of [`Runs::stuck_steps`] internal steps, if its screens (the quiet step's,
