@@ -3,7 +3,7 @@
 //! next frame is served.
 
 use crate::board::{active as board, Serial};
-use crate::clock::{Clock, MAX_RELOAD};
+use crate::timer::{Timer, MAX_RELOAD};
 use crate::{stack, Scalar, BUILD};
 use core::mem::MaybeUninit;
 use core::ptr::addr_of_mut;
@@ -95,6 +95,7 @@ fn param_error_kind(e: &ParamError) -> u32 {
         ParamError::NoTimeScale => 6,
         ParamError::BadStep { .. } => 7,
         ParamError::TooStiff { .. } => 9,
+        ParamError::TooMuchWork { .. } => 10,
         _ => 8,
     }
 }
@@ -198,7 +199,7 @@ impl App {
     /// after [`App::serve`] has returned: the set-up's deep frames (matrix exponentials) then
     /// do not sit on top of the decoded request's.
     #[inline(never)]
-    pub fn on_byte<S: Serial>(&mut self, byte: u8, serial: &mut S, clock: &mut Clock) {
+    pub fn on_byte<S: Serial, C: Timer>(&mut self, byte: u8, serial: &mut S, clock: &mut C) {
         if let Some(spec) = self.serve(byte, serial, clock) {
             self.start(&spec, serial, clock);
         }
@@ -206,7 +207,7 @@ impl App {
 
     /// Decodes a completed frame and carries it out, except a Run, whose spec it returns.
     #[inline(never)]
-    fn serve<S: Serial>(&mut self, byte: u8, serial: &mut S, clock: &mut Clock) -> Option<RunSpec> {
+    fn serve<S: Serial, C: Timer>(&mut self, byte: u8, serial: &mut S, clock: &mut C) -> Option<RunSpec> {
         let req = match self.decoder.push(byte) {
             None => return None,
             Some(Err(e)) => Err(frame_error(e)),
@@ -225,7 +226,7 @@ impl App {
     }
 
     /// Carries out a request; a Run is left to the caller (see [`App::on_byte`]).
-    fn handle<S: Serial>(&mut self, req: &Request, serial: &mut S, clock: &mut Clock) -> Option<RunSpec> {
+    fn handle<S: Serial, C: Timer>(&mut self, req: &Request, serial: &mut S, clock: &mut C) -> Option<RunSpec> {
         match req {
             Request::Hello => {
                 let hello = HelloInfo {
@@ -254,7 +255,7 @@ impl App {
         None
     }
 
-    fn stop(&mut self, clock: &mut Clock) {
+    fn stop<C: Timer>(&mut self, clock: &mut C) {
         if self.run.is_some_and(|r| r.spec.realtime) {
             clock.start(MAX_RELOAD);
         }
@@ -264,7 +265,7 @@ impl App {
     // Set-up (parameters, matrix exponentials) stays out of line, so that its large frames are
     // on the stack only while it runs, not while frames are served during a run.
     #[inline(never)]
-    fn configure<S: Serial>(&mut self, list: &[Param], serial: &mut S, clock: &mut Clock) {
+    fn configure<S: Serial, C: Timer>(&mut self, list: &[Param], serial: &mut S, clock: &mut C) {
         let mut p = self.params;
         for prm in list {
             if let Err(e) = p.set(&prm.name, prm.value) {
@@ -294,7 +295,7 @@ impl App {
     }
 
     #[inline(never)]
-    fn start<S: Serial>(&mut self, spec: &RunSpec, serial: &mut S, clock: &mut Clock) {
+    fn start<S: Serial, C: Timer>(&mut self, spec: &RunSpec, serial: &mut S, clock: &mut C) {
         if self.run.is_some() {
             return self.error(serial, ErrorInfo::new(ErrorCode::Busy, 0));
         }
@@ -321,7 +322,8 @@ impl App {
         if self.sim_h != Some(spec.h) {
             // In place (the simulator is larger than the stack budget). On error it is
             // unchanged, so whatever `sim_h` said still holds.
-            if let Err(e) = self.sim.configure(&self.params, spec.h) {
+            let limit = crate::THIS.work_limit();
+            if let Err(e) = self.sim.configure_within(&self.params, spec.h, limit) {
                 let info = match e.name() {
                     Some(name) => ErrorInfo::naming(ErrorCode::InvalidParameter, name, param_error_kind(&e)),
                     None => ErrorInfo::naming(ErrorCode::BadRun, "h", param_error_kind(&e)),
@@ -415,7 +417,7 @@ impl App {
     }
 
     #[inline(never)]
-    fn finish<S: Serial>(&mut self, serial: &mut S, clock: &mut Clock) {
+    fn finish<S: Serial, C: Timer>(&mut self, serial: &mut S, clock: &mut C) {
         let Some(run) = self.run else { return };
         let state = self.sim().map(|s| s.state());
         let st = run.stats;
@@ -439,7 +441,7 @@ impl App {
     /// Does the next step of a run if one is due (and its input is there). The run is updated
     /// where it is, not copied to the stack and back: this frame is under every step's.
     #[inline(never)]
-    pub fn poll<S: Serial>(&mut self, serial: &mut S, clock: &mut Clock) {
+    pub fn poll<S: Serial, C: Timer>(&mut self, serial: &mut S, clock: &mut C) {
         let Some(run) = self.run.as_mut() else { return };
         if run.done == 0 && !run.repainted {
             // From here the stack measures the run (set-up is done), from the shallow main loop.

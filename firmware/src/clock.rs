@@ -2,6 +2,7 @@
 //! Counts are core clock cycles on hardware; under QEMU `-icount shift=0` one instruction
 //! takes 1 ns, so at 25 MHz one count is 40 instructions.
 
+use crate::timer::Timer;
 use core::sync::atomic::{AtomicU32, Ordering};
 use cortex_m::peripheral::{syst::SystClkSource, SCB, SYST};
 use cortex_m_rt::exception;
@@ -14,8 +15,7 @@ fn SysTick() {
     TICKS.fetch_add(1, Ordering::Relaxed);
 }
 
-/// Largest SysTick reload value (24 bits).
-pub const MAX_RELOAD: u32 = 0x00FF_FFFF;
+pub use crate::timer::MAX_RELOAD;
 
 /// SysTick, owned.
 pub struct Clock {
@@ -63,5 +63,20 @@ impl Clock {
             }
             t as u64 * (self.reload as u64 + 1) + (self.reload - v.min(self.reload)) as u64
         })
+    }
+}
+
+/// The firmware's only [`Timer`]: the generic request handler is instantiated for it alone.
+impl Timer for Clock {
+    fn start(&mut self, reload: u32) {
+        Clock::start(self, reload)
+    }
+
+    fn ticks(&self) -> u32 {
+        Clock::ticks(self)
+    }
+
+    fn now(&self) -> u64 {
+        Clock::now(self)
     }
 }

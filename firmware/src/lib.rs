@@ -12,8 +12,15 @@
 
 pub mod app;
 pub mod board;
+// SysTick: ARM only. The request handler sees it as a `timer::Timer`, so that it also builds
+// for the host, where fuzz/ drives it with a clock of its own.
+#[cfg(target_arch = "arm")]
 pub mod clock;
+// Stack painting reads the linker's stack symbols and the stack pointer: ARM only. On the host
+// (the request handler under the fuzzer) a stand-in reports that nothing was measured.
+#[cfg_attr(not(target_arch = "arm"), path = "stack_host.rs")]
 pub mod stack;
+pub mod timer;
 
 use isolator_core::Real as _;
 pub use isolator_firmware_stepper::Scalar;
@@ -29,6 +36,8 @@ pub const BUILD: &str = THIS.name;
 
 // The board module and the stepper's scalar are the ones the table names for this build.
 const _: () = assert!(same(board::active::NAME, THIS.machine) && same(Scalar::NAME, THIS.scalar));
+// The work limit (`Build::work_limit`) is sized by the table's clock: the board's.
+const _: () = assert!(board::active::CLOCK_HZ == THIS.clock_hz);
 
 // The Sample message carries every core output.
 const _: () = assert!(isolator_core::OUTPUTS.len() == isolator_link::OUTPUT_COUNT);

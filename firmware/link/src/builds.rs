@@ -18,7 +18,20 @@ pub struct Build {
     pub machine: &'static str,
     /// QEMU `-cpu`.
     pub cpu: &'static str,
+    /// The board's core clock, Hz (QEMU's boards: 25 MHz).
+    pub clock_hz: u32,
 }
+
+/// Instructions that one work unit of the core (`isolator_core::work`: an internal step of the
+/// exact law) takes at worst on either build: at most 8 transitions
+/// (`isolator_core::MAX_EVENTS_PER_STEP`) and 2 more segments, each of at most about 4,500
+/// instructions (a step with one transition, two segments, takes at most 9,080 on the m7 under
+/// QEMU): 10 × 4,500 with a margin.
+pub const WORST_INSTRUCTIONS_PER_UNIT: f64 = 64_000.0;
+
+/// The firmware answers the link within this long even if every unit of a step were the worst, s
+/// (391 units per step at QEMU's 25 MHz; a typical unit takes under 600 instructions).
+pub const ANSWER_WITHIN_S: f64 = 1.0;
 
 impl Build {
     /// Cortex-M4F, f32 stepper, QEMU `mps2-an386`.
@@ -29,6 +42,7 @@ impl Build {
         scalar: "f32",
         machine: "mps2-an386",
         cpu: "cortex-m4",
+        clock_hz: 25_000_000,
     };
     /// Cortex-M7 with the double-precision FPU, f64 stepper, QEMU `mps2-an500`.
     pub const M7: Build = Build {
@@ -38,9 +52,18 @@ impl Build {
         scalar: "f64",
         machine: "mps2-an500",
         cpu: "cortex-m7",
+        clock_hz: 25_000_000,
     };
     /// Every build, the default (the runner's fallback) first.
     pub const ALL: [Build; 2] = [Build::M4F, Build::M7];
+
+    /// The most work units (`isolator_core::work`) one step may take on this build, its limit
+    /// for `Simulator::configure_within`: even at its worst a step ends within
+    /// [`ANSWER_WITHIN_S`] of the clock, so that the device never goes deaf to the link for
+    /// longer. (Whether a real-time run keeps its period is the overrun count's to say.)
+    pub fn work_limit(&self) -> f64 {
+        ANSWER_WITHIN_S * self.clock_hz as f64 / WORST_INSTRUCTIONS_PER_UNIT
+    }
 
     /// The firmware ELF's file name, `isolator-<name>.elf` (in [`elf_dir`]).
     #[cfg(feature = "std")]

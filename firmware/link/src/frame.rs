@@ -303,7 +303,7 @@ mod golden {
             *o = (i as f64 - 7.0) * 0.1;
         }
         let hello = HelloInfo {
-            protocol: 1,
+            protocol: 2,
             build: label("m4f"),
             board: label("mps2-an386"),
             scalar: label("f32"),
@@ -320,30 +320,30 @@ mod golden {
             realtime: true,
             a0: -2.5,
         };
-        assert_eq!(framed(&Request::Hello), "00020105be23c25800");
+        assert_eq!(framed(&Request::Hello), "000202057d70ef7300");
         assert_eq!(
             framed(&Request::Configure(params)),
-            "0007010102026b3201010101011104400146cdcccccccccc08408917f90200"
+            "0007020102026b3201010101011104400146cdcccccccccc0840a1bee75a00"
         );
         assert_eq!(
             framed(&Request::Run(run)),
-            "000d0103e80739b4c876be9f8a3f0101010101010103010101010101010704c09f74b36100"
+            "000d0203e80739b4c876be9f8a3f0101010101010103010101010101010704c08751122500"
         );
         assert_eq!(
             framed(&Request::Step(samples)),
             concat!(
-                "0004010420010101010149f03f369673d3adf9f13f6c2ce7a65bf3f33fa2c25a7a09edf53fd858ce",
+                "0004020420010101010149f03f369673d3adf9f13f6c2ce7a65bf3f33fa2c25a7a09edf53fd858ce",
                 "4db7e6f73f0eef412165e0f93f4485b5f412dafb3f7a1b29c8c0d3fd3fb0b19c9b6ecdff3ff22388",
                 "378ee34a400eef412165e0014028bafb0a3cdd02404485b5f412da03405e506fdee9d604407a1b29",
                 "c8c0d3054094e6e2b197d00640b0b19c9b6ecd0740ca7c568545ca0840e547106f1cc709406c13ca",
                 "58f3c30a401bde8342cac00b4036a93d2ca1bd0c405174f71578ba0d406c3fb1ff4eb70e40870a6b",
                 "e925b40f40d16a92697e5810405e506fdee9d61040ec354c53555511407a1b29c8c0d31140070106",
-                "3d2c52124094e6e2b197d0124022ccbf26034f13404438f53000",
+                "3d2c52124094e6e2b197d0124022ccbf26034f134016c9e70c00",
             )
         );
         assert_eq!(
             framed(&Response::Hello(hello)),
-            "0002012001036d34660a6d7073322d616e333836036633321f2040c0f0f50b9eb2dea200"
+            "0002022002036d34660a6d7073322d616e333836036633321f2040c0f0f50b31f442b400"
         );
         assert_eq!(
             framed(&Response::Error(ErrorInfo::naming(
@@ -351,7 +351,7 @@ mod golden {
                 "k2",
                 7
             ))),
-            "000c010206026b3207f9ad0c6400"
+            "000c020206026b320764b7e45500"
         );
         let sample = SampleMsg {
             step: 12,
@@ -361,10 +361,10 @@ mod golden {
         assert_eq!(
             framed(&Response::Sample(sample)),
             concat!(
-                "001c01030cb81e85eb51b8be3f676666666666e6bf343333333333e3bf010101010123e0bf9a9999",
+                "001c02030cb81e85eb51b8be3f676666666666e6bf343333333333e3bf010101010123e0bf9a9999",
                 "999999d9bf343333333333d3bf9a9999999999c9bf9a9999999999b9bf01010101010101219a9999",
-                "999999b93f9a9999999999c93f343333333333d33f9a9999999999d93f010101010117e03f343333",
-                "333333e33f676666666666e63f3ef85d2500",
+                "999999b93f9a9999999999c93f343333333333d33f9a9999999999d93f01010101011fe03f343333",
+                "333333e33f676666666666e63f9a9999999999e93f0fd6da3c00",
             )
         );
     }

@@ -29,4 +29,4 @@ pub use frame::{
 pub use messages::*;
 
 /// Version of the wire protocol, the first byte of every frame's payload.
-pub const PROTOCOL_VERSION: u8 = 1;
+pub const PROTOCOL_VERSION: u8 = 2;

@@ -11,7 +11,7 @@ pub const MAX_PARAMS: usize = 16;
 /// Most base-acceleration samples in one Step batch.
 pub const MAX_BATCH: usize = 32;
 /// Number of core outputs in a Sample (the core's `OUTPUTS` table, in its order).
-pub const OUTPUT_COUNT: usize = 15;
+pub const OUTPUT_COUNT: usize = 16;
 
 /// A parameter name as carried in messages.
 pub type Name = String<MAX_NAME>;

@@ -56,7 +56,7 @@ fn pulse_sim(sets: &[(&str, f64)], steps: u32) -> Result<Simulator<Scalar>, &'st
     let tp = p.effective_pulse_duration();
     let mut sim = Simulator::<Scalar>::new(&p, tp / steps as f64).map_err(|_| "simulator refused")?;
     for _ in 0..steps {
-        sim.step();
+        sim.step().map_err(|_| "step refused")?;
     }
     Ok(sim)
 }
@@ -140,7 +140,7 @@ fn reset_reproduces() -> R {
     let first = sim.outputs();
     sim.reset();
     for _ in 0..50 {
-        sim.step();
+        sim.step().map_err(|_| "step refused")?;
     }
     check(sim.outputs() == first, "second run differs")
 }
@@ -296,8 +296,9 @@ fn bench(clock: &mut Clock) -> R {
     for _ in 0..1000 {
         let e0 = sim.outputs().events;
         let t0 = clock.now();
-        isolator_firmware_stepper::step(&mut sim);
+        let stepped = isolator_firmware_stepper::step(&mut sim);
         let dt = clock.now() - t0;
+        stepped.map_err(|_| "step refused")?;
         if sim.outputs().events == e0 {
             sum += dt;
             n += 1;

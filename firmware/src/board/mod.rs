@@ -5,6 +5,8 @@
 pub mod cmsdk_uart;
 pub mod mps2_an386;
 pub mod mps2_an500;
+// Names cortex-m-rt's `DefaultHandler`: only in an ARM image.
+#[cfg(target_arch = "arm")]
 pub mod vectors;
 
 /// A byte link to the host.

@@ -21,6 +21,6 @@ pub fn advance(sim: &mut Simulator<Scalar>, dt: Scalar, a_start: Scalar, a_end: 
 
 /// [`Simulator::step`]: one internal step of the pulse or of a held input.
 #[inline(never)]
-pub fn step(sim: &mut Simulator<Scalar>) {
+pub fn step(sim: &mut Simulator<Scalar>) -> Result<(), StepError> {
     sim.step()
 }
