@@ -344,7 +344,7 @@ pub unsafe fn serialized_size(inst: &mut Instance, state: *mut c_void, size: *mu
     if size.is_null() {
         return instance::error("the size pointer is NULL");
     }
-    let n = instance::serialize(&owned(inst, state)?.saved, &inst.token())?.len();
+    let n = instance::serialize(&owned(inst, state)?.saved, inst.token())?.len();
     unsafe { *size = n };
     Ok(())
 }
@@ -354,7 +354,7 @@ pub unsafe fn serialized_size(inst: &mut Instance, state: *mut c_void, size: *mu
 /// # Safety
 /// `bytes` is NULL or holds `size` writable bytes.
 pub unsafe fn serialize_into(inst: &mut Instance, state: *mut c_void, bytes: *mut u8, size: usize) -> CallResult {
-    let data = instance::serialize(&owned(inst, state)?.saved, &inst.token())?;
+    let data = instance::serialize(&owned(inst, state)?.saved, inst.token())?;
     if size < data.len() {
         let ask = match inst.version {
             Version::Fmi2 => "fmi2SerializedFMUstateSize",
@@ -381,7 +381,7 @@ pub unsafe fn deserialize_into(
         return instance::error(format!("the {} pointer is NULL", state_word(inst)));
     }
     let data = unsafe { slice(bytes, size, "serializedState") }?;
-    let saved = instance::deserialize(data, &inst.token())?;
+    let saved = instance::deserialize(data, inst.token())?;
     store(inst, unsafe { &mut *state }, saved)
 }
 

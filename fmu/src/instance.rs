@@ -5,8 +5,9 @@
 
 use crate::model_description::{guid, instantiation_token, LOG_CATEGORIES};
 use crate::variables::{by_vr, Causality, Source, Type, Variability, Variable};
-use isolator_core::{Excitation, Params, Simulator};
+use isolator_core::{Excitation, Params, Simulator, StepError, TunableNames, Work, MAX_TIME, MAX_WORK_PER_CALL};
 use serde::{Deserialize, Serialize};
+use std::sync::OnceLock;
 
 /// Status of a call, the FMI meaning.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -28,11 +29,39 @@ pub enum Version {
 
 impl Version {
     /// The guid (FMI 2.0) or instantiationToken (FMI 3.0) of this interface.
-    pub fn token(self) -> String {
-        match self {
-            Version::Fmi2 => guid(),
-            Version::Fmi3 => instantiation_token(),
-        }
+    ///
+    /// Each is a hash of the whole generated model description, so it is computed once per
+    /// process: every instantiation, serialization and deserialization checks it, and
+    /// regenerating the description each time made those calls cost milliseconds (found by
+    /// the `fmu_state` fuzzer at 53 runs/s). Immutable once set, so no shared mutable state.
+    pub fn token(self) -> &'static str {
+        static GUID: OnceLock<Token> = OnceLock::new();
+        static TOKEN: OnceLock<Token> = OnceLock::new();
+        let token = match self {
+            Version::Fmi2 => GUID.get_or_init(|| Token::of(&guid())),
+            Version::Fmi3 => TOKEN.get_or_init(|| Token::of(&instantiation_token())),
+        };
+        token.as_str()
+    }
+}
+
+/// A token kept in a fixed buffer, not a `String`: nothing frees a static's heap block, and
+/// when an importer unloads the library valgrind counts it as lost.
+struct Token {
+    bytes: [u8; 64],
+    len: usize,
+}
+
+impl Token {
+    fn of(s: &str) -> Self {
+        let mut bytes = [0; 64];
+        let len = s.len().min(bytes.len());
+        bytes[..len].copy_from_slice(&s.as_bytes()[..len]);
+        Token { bytes, len }
+    }
+
+    fn as_str(&self) -> &str {
+        std::str::from_utf8(&self.bytes[..self.len]).unwrap_or("")
     }
 }
 
@@ -154,6 +183,9 @@ pub struct Instance {
     setup: Setup,
     /// The running simulator: built on first need, dropped when a fixed parameter changes.
     sim: Option<Simulator<f64>>,
+    /// Tunable parameters other than `F` were set during the run: the simulator takes them
+    /// ([`Simulator::retune`]) when next needed, so that several may change in separate calls.
+    retune_pending: bool,
     /// Snapshots this instance handed out (fmi2GetFMUstate / fmi2DeSerializeFMUstate), by address.
     pub snapshots: Vec<*mut Snapshot>,
 }
@@ -174,6 +206,31 @@ pub struct Setup {
     pub h: Option<f64>,
     /// FMI 3.0 parameter `early_return_at_events`.
     pub early_return: bool,
+    /// `friction_source` = 1: the kinetic friction force is the input `F_command` (N).
+    pub friction_from_input: bool,
+    pub f_command: f64,
+}
+
+impl Setup {
+    /// The parameters the simulator runs with: those set, with F from `F_command` when
+    /// `friction_source` = 1.
+    fn run_params(&self) -> Params {
+        let mut p = self.params;
+        if self.friction_from_input {
+            p.F = self.f_command;
+        }
+        p
+    }
+
+    /// The parameters of `sim` as this setup shows them: with `friction_source` = 1, F is the
+    /// parameter set, not the F_command the simulator runs with.
+    fn shown_params(&self, sim: &Simulator<f64>) -> Params {
+        let mut p = *sim.params();
+        if self.friction_from_input {
+            p.F = self.params.F;
+        }
+        p
+    }
 }
 
 impl Default for Setup {
@@ -186,6 +243,8 @@ impl Default for Setup {
             stop_time: None,
             h: None,
             early_return: false,
+            friction_from_input: false,
+            f_command: 0.0,
         }
     }
 }
@@ -205,7 +264,7 @@ pub struct Snapshot {
 }
 
 /// Version of the serialized FMU state format.
-pub const STATE_FORMAT_VERSION: u16 = 2;
+pub const STATE_FORMAT_VERSION: u16 = 3;
 const STATE_MAGIC: &[u8; 4] = b"FISO";
 
 /// The serialized payload.
@@ -219,21 +278,35 @@ struct Serialized {
 /// Nominal step used before any communication step is known (the default experiment's).
 const FALLBACK_STEP: f64 = crate::model_description::DEFAULT_EXPERIMENT.2;
 
+/// The step to configure for before the first communication step is known: the default
+/// experiment's, or for a set too costly for it, one internal step (the first DoStep then
+/// configures for its own step and refuses it, if too costly, naming it).
+fn nominal_step(params: &Params) -> f64 {
+    match Work::of(params, FALLBACK_STEP) {
+        Ok(work) if work.within(MAX_WORK_PER_CALL).is_err() => work.internal_step,
+        _ => FALLBACK_STEP,
+    }
+}
+
+/// A parameter error, with F named as the input `F_command` when it comes from there.
+fn run_error(setup: &Setup, e: isolator_core::ParamError) -> String {
+    match e.name() {
+        Some("F") if setup.friction_from_input => format!("input `F_command` = {} rejected: {e}", setup.f_command),
+        _ => e.to_string(),
+    }
+}
+
 /// A simulator for `setup` at rest (held input applied), or in `state`.
 fn build(setup: &Setup, state: Option<&isolator_core::State<f64>>) -> CallResult<Simulator<f64>> {
-    let h = setup.h.unwrap_or(FALLBACK_STEP);
-    let mut sim = Simulator::<f64>::new(&setup.params, h).map_err(|e| (Status::Error, e.to_string()))?;
+    let h = setup.h.unwrap_or_else(|| nominal_step(&setup.params));
+    let mut sim = Simulator::<f64>::new(&setup.run_params(), h).map_err(|e| (Status::Error, run_error(setup, e)))?;
     if setup.params.excitation == Excitation::External {
         sim.set_base_acceleration(setup.a_in)
             .map_err(|e| (Status::Error, e.to_string()))?;
     }
     if let Some(s) = state {
-        sim.set_state(s).map_err(|e| {
-            (
-                Status::Error,
-                format!("the saved state does not fit the parameters: {e}"),
-            )
-        })?;
+        sim.set_state(s)
+            .map_err(|e| (Status::Error, format!("the saved state is refused: {e}")))?;
     }
     Ok(sim)
 }
@@ -250,6 +323,7 @@ impl Instance {
             state: State::Instantiated,
             setup: Setup::default(),
             sim: None,
+            retune_pending: false,
             snapshots: vec![],
         }
     }
@@ -291,7 +365,7 @@ impl Instance {
     }
 
     /// The guid / instantiationToken of this instance's interface.
-    pub fn token(&self) -> String {
+    pub fn token(&self) -> &'static str {
         self.version.token()
     }
 
@@ -324,6 +398,7 @@ impl Instance {
     pub fn reset(&mut self) {
         self.setup = Setup::default();
         self.sim = None;
+        self.retune_pending = false;
         self.state = State::Instantiated;
     }
 
@@ -334,6 +409,12 @@ impl Instance {
         if let Some(stop) = stop {
             if !(stop.is_finite() && stop >= start) {
                 return error(format!("stopTime {stop} is not a finite time >= startTime {start}"));
+            }
+            if stop - start > MAX_TIME {
+                return error(format!(
+                    "stopTime {stop} is {:e} s after startTime {start}: a run lasts at most {MAX_TIME:e} s",
+                    stop - start
+                ));
             }
         }
         self.setup.start_time = start;
@@ -353,10 +434,24 @@ impl Instance {
         Ok(())
     }
 
-    /// The simulator, built if needed.
+    /// The simulator, built if needed, with the tunable parameters set since it last ran.
     fn simulator(&mut self) -> CallResult<&mut Simulator<f64>> {
-        if self.sim.is_none() {
-            self.sim = Some(build(&self.setup, None)?);
+        match self.sim.as_mut() {
+            None => self.sim = Some(build(&self.setup, None)?),
+            Some(sim) if self.retune_pending => {
+                self.retune_pending = false;
+                if let Err(e) = sim.retune(&self.setup.run_params()) {
+                    // Back to what the simulator runs with, so that every later call works.
+                    self.setup.params = self.setup.shown_params(sim);
+                    return error(format!(
+                        "the tunable parameters set since the last step are refused and back to their values \
+                         before: {e}"
+                    ));
+                }
+                // A pulse_duration of 0 (T1) now reads as the length of the pulse under way.
+                self.setup.params = self.setup.shown_params(sim);
+            }
+            Some(_) => {}
         }
         Ok(self.sim.as_mut().expect("just built"))
     }
@@ -378,6 +473,8 @@ impl Instance {
                 Source::Param(i) => self.setup.params.get_index(i).unwrap_or(f64::NAN),
                 Source::NaturalPeriod => self.setup.params.first_natural_period().unwrap_or(0.0),
                 Source::BaseAcceleration => self.setup.a_in,
+                Source::FrictionSource => self.setup.friction_from_input as u8 as f64,
+                Source::FrictionCommand => self.setup.f_command,
                 Source::BaseAccelerationSlope => self.setup.a_in_der,
                 Source::Output(k) => {
                     if outputs.is_none() {
@@ -400,6 +497,7 @@ impl Instance {
         let mut setup = self.setup.clone();
         let running = matches!(self.state, State::StepComplete | State::Terminated);
         let mut fixed_changed = false;
+        let mut retune = false;
         let mut input_changed = false;
         for (vr, value) in vrs.iter().zip(values.iter()) {
             let var = self.var(*vr)?;
@@ -419,15 +517,18 @@ impl Instance {
                     if running && var.variability != Variability::Tunable {
                         return error(format!(
                             "parameter `{}` is fixed: it can be set only before initialization ends \
-                             (the instance is in state {}); only `F` is tunable during a run",
+                             (the instance is in state {}); tunable during a run: {TunableNames}",
                             var.name, self.state
                         ));
                     }
+                    let before = setup.params.get_index(i);
                     setup
                         .params
                         .set_index(i, *value)
                         .map_err(|e| (Status::Error, format!("`{}` = {value} rejected: {e}", var.name)))?;
                     fixed_changed |= var.variability != Variability::Tunable;
+                    // F alone changes the constant column only (Simulator::set_friction, below).
+                    retune |= var.name != "F" && setup.params.get_index(i) != before;
                 }
                 Source::BaseAcceleration => {
                     if !value.is_finite() {
@@ -441,6 +542,30 @@ impl Instance {
                         setup.a_in_der = 0.0;
                     }
                     input_changed = true;
+                }
+                Source::FrictionSource => {
+                    if running {
+                        return error(format!(
+                            "parameter `friction_source` is fixed: it can be set only before initialization ends \
+                             (the instance is in state {})",
+                            self.state
+                        ));
+                    }
+                    if *value != 0.0 && *value != 1.0 {
+                        return error(format!(
+                            "parameter `friction_source` has no option {value}; allowed: 0 (the parameter F), \
+                             1 (the input F_command)"
+                        ));
+                    }
+                    setup.friction_from_input = *value == 1.0;
+                }
+                Source::FrictionCommand => {
+                    if !(value.is_finite() && *value >= 0.0) {
+                        return error(format!(
+                            "input `F_command` = {value} rejected: it must be finite and >= 0"
+                        ));
+                    }
+                    setup.f_command = *value;
                 }
                 Source::BaseAccelerationSlope => {
                     if !value.is_finite() {
@@ -471,9 +596,20 @@ impl Instance {
         debug_assert!(!fixed_changed);
         let sim = self.simulator()?;
         let mut next = sim.clone();
-        if setup.params.F != next.params().F {
-            next.set_friction(setup.params.F)
-                .map_err(|e| (Status::Error, e.to_string()))?;
+        let retune = retune || self.retune_pending;
+        if retune {
+            // Taken when the simulator is next needed (Instance::simulator). The pulse under way
+            // keeps its length: a pulse_duration of 0 (T1) is pinned now, so that a state saved
+            // before the retune is taken restores the same pulse.
+            if setup.params.pulse_duration == 0.0 {
+                setup.params.pulse_duration = next.params().effective_pulse_duration();
+            }
+        } else {
+            let f = setup.run_params().F;
+            if f != next.params().F {
+                next.set_friction(f)
+                    .map_err(|e| (Status::Error, run_error(&setup, e)))?;
+            }
         }
         if input_changed && setup.params.excitation == Excitation::External {
             // Direct feedthrough: the outputs at the current time see the new input at once.
@@ -482,6 +618,7 @@ impl Instance {
         }
         self.sim = Some(next);
         self.setup = setup;
+        self.retune_pending = retune;
         Ok(())
     }
 
@@ -538,14 +675,23 @@ impl Instance {
         if at_start && self.setup.h != Some(dt) {
             let mut setup = self.setup.clone();
             setup.h = Some(dt);
-            self.sim = Some(build(&setup, None)?);
+            let sim =
+                build(&setup, None).map_err(|(status, e)| (status, format!("communicationStepSize = {dt} s: {e}")))?;
+            self.sim = Some(sim);
             self.setup = setup;
         }
         let (a0, der) = (self.setup.a_in, self.setup.a_in_der);
         let early = self.version == Version::Fmi3 && self.early_return_allowed && self.setup.early_return;
+        let params = self.setup.params;
         let sim = self.simulator()?;
         let events0 = sim.state().events;
-        let failed = |e: isolator_core::StepError| (Status::Error, format!("step of {dt} s at t = {now} s: {e}"));
+        let failed = |e: StepError| {
+            let why = match (e, Work::of(&params, dt)) {
+                (StepError::TooLong, Ok(work)) => format!("{e}: {work}"),
+                _ => e.to_string(),
+            };
+            (Status::Error, format!("step of {dt} s at t = {now} s: {why}"))
+        };
         let (advanced, early_return) = if early {
             let adv = sim.advance_until_event(dt, a0, a0 + der * dt).map_err(failed)?;
             (adv.advanced, adv.event.is_some() && adv.advanced < dt)
@@ -578,6 +724,7 @@ impl Instance {
         };
         self.setup = saved.setup.clone();
         self.sim = sim;
+        self.retune_pending = false;
         Ok(())
     }
 
@@ -622,8 +769,9 @@ fn check_type(var: &Variable, kind: Kind, version: Version) -> CallResult {
     Ok(())
 }
 
-/// 64-bit FNV-1a (the serialized state's checksum).
-fn fnv64(bytes: &[u8]) -> u64 {
+/// 64-bit FNV-1a: the serialized state's checksum, over everything before it. Public so that
+/// a fuzzer can re-seal a mutated state and reach the checks behind the checksum.
+pub fn checksum(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in bytes {
         h ^= *b as u64;
@@ -643,7 +791,7 @@ pub fn serialize(saved: &Saved, token: &str) -> CallResult<Vec<u8>> {
     out.extend_from_slice(STATE_MAGIC);
     out.extend_from_slice(&STATE_FORMAT_VERSION.to_le_bytes());
     out.extend_from_slice(&payload);
-    let sum = fnv64(&out);
+    let sum = checksum(&out);
     out.extend_from_slice(&sum.to_le_bytes());
     Ok(out)
 }
@@ -667,7 +815,7 @@ pub fn deserialize(bytes: &[u8], token: &str) -> CallResult<Saved> {
     }
     let (body, sum) = bytes.split_at(bytes.len() - 8);
     let expected = u64::from_le_bytes(sum.try_into().unwrap_or([0; 8]));
-    if fnv64(body) != expected {
+    if checksum(body) != expected {
         return Err(bad("checksum mismatch: the bytes are corrupt or truncated".into()));
     }
     let (s, rest): (Serialized, _) =
@@ -693,6 +841,9 @@ pub fn deserialize(bytes: &[u8], token: &str) -> CallResult<Saved> {
     }
     if !(setup.a_in.is_finite() && setup.a_in_der.is_finite() && setup.start_time.is_finite()) {
         return Err(bad("non-finite input or start time".into()));
+    }
+    if !(setup.f_command.is_finite() && setup.f_command >= 0.0) {
+        return Err(bad(format!("invalid F_command {}", setup.f_command)));
     }
     Ok(s.saved)
 }
@@ -722,6 +873,153 @@ mod tests {
             "fmi2GetReal: illegal call sequence: the instance is in state Instantiated, \
              allowed only in InitializationMode, StepComplete, Terminated, Error"
         );
+    }
+
+    #[test]
+    fn a_run_longer_than_the_end_of_time_is_refused_at_setup_and_at_the_step() {
+        let mut i = inst();
+        let (_, msg) = i.setup_experiment(5.0, Some(5.0 + 2e12)).unwrap_err();
+        assert!(msg.contains("a run lasts at most 1e12 s"), "{msg}");
+        i.setup_experiment(5.0, Some(5.0 + 1e12)).unwrap();
+        i.setup_experiment(5.0, None).unwrap();
+        i.enter_initialization().unwrap();
+        i.exit_initialization().unwrap();
+        let mut state = i.save();
+        let sim_state = state.sim.as_mut().unwrap();
+        sim_state.t = MAX_TIME - 0.005;
+        i.restore(&state).unwrap();
+        let (_, msg) = i.do_step(5.0 + MAX_TIME - 0.005, 0.01).unwrap_err();
+        assert!(msg.contains("past 1e12 s"), "{msg}");
+    }
+
+    fn vr(name: &str) -> u32 {
+        crate::variables::by_name(name).unwrap().vr
+    }
+
+    fn running(params: &[(&str, f64)]) -> Instance {
+        let mut i = inst();
+        for (name, value) in params {
+            let kind = match crate::variables::by_name(name).unwrap().ty {
+                Type::Integer(_) => Kind::Integer,
+                _ => Kind::Real,
+            };
+            i.set_many(&[vr(name)], &[*value], kind).unwrap();
+        }
+        i.enter_initialization().unwrap();
+        i.exit_initialization().unwrap();
+        i
+    }
+
+    fn get(i: &mut Instance, name: &str) -> f64 {
+        let mut v = [0.0];
+        i.get_many(&[vr(name)], &mut v, Kind::Real).unwrap();
+        v[0]
+    }
+
+    /// Tunable parameters set in separate calls are taken together at the next step, which
+    /// goes on as the core's retune does; the pulse keeps the length it started with.
+    #[test]
+    fn physical_parameters_change_between_steps() {
+        let mut i = running(&[("c1", 0.05)]);
+        let p = i.setup.params;
+        let mut core = Simulator::<f64>::new(&p, 0.01).unwrap();
+        for k in 0..100 {
+            i.do_step(k as f64 * 0.01, 0.01).unwrap();
+            core.step().unwrap();
+        }
+        // k1 in one call, m1 and c2 in another: taken together at the next step.
+        i.set_many(&[vr("k1")], &[4.0], Kind::Real).unwrap();
+        i.set_many(&[vr("m1"), vr("c2")], &[2.0, 0.01], Kind::Real).unwrap();
+        let t1 = p.first_natural_period().unwrap();
+        core.retune(&Params {
+            k1: 4.0,
+            m1: 2.0,
+            c2: 0.01,
+            ..p
+        })
+        .unwrap();
+        for k in 100..200 {
+            i.do_step(k as f64 * 0.01, 0.01).unwrap();
+            core.step().unwrap();
+        }
+        assert_eq!(i.sim.as_ref().unwrap().outputs(), core.outputs());
+        assert_eq!(get(&mut i, "k1"), 4.0);
+        assert_eq!(get(&mut i, "pulse_duration"), t1, "pinned to the pulse under way");
+    }
+
+    /// A combination refused at the step names the reason, and the parameters are back to
+    /// those the run has, so that the next step works.
+    #[test]
+    fn a_refused_combination_goes_back_to_the_parameters_before() {
+        let mut i = running(&[("friction_law", 2.0), ("smoothing", 10.0)]);
+        i.do_step(0.0, 0.01).unwrap();
+        // The smoothed law on a 1e8 times lighter mass: too much work per step.
+        i.set_many(&[vr("m2")], &[1e-9], Kind::Real).unwrap();
+        let (_, msg) = i.do_step(0.01, 0.01).unwrap_err();
+        assert!(
+            msg.contains("refused and back to their values before") && msg.contains("too much work per step"),
+            "{msg}"
+        );
+        assert_eq!(get(&mut i, "m2"), 0.1);
+        i.do_step(0.01, 0.01).unwrap();
+        // Fixed parameters are refused at once, and the message lists the tunable ones.
+        let (_, msg) = i.set_many(&[vr("excitation")], &[0.0], Kind::Integer).unwrap_err();
+        assert!(
+            msg.contains("`excitation` is fixed") && msg.contains("m1, m2, k1, k2, c1, c2, F"),
+            "{msg}"
+        );
+    }
+
+    /// With friction_source = 1 the friction force follows the input F_command, as the core's
+    /// set_friction does at the same points; the parameter F is kept but not used.
+    #[test]
+    fn the_friction_command_drives_the_friction_force() {
+        let mut i = inst();
+        i.set_many(&[vr("friction_source")], &[1.0], Kind::Integer).unwrap();
+        i.set_many(&[vr("F_command"), vr("configuration")], &[1.5, 1.0], Kind::Real)
+            .unwrap_err(); // configuration is an Integer: nothing of the call is taken
+        i.set_many(&[vr("F_command")], &[1.5], Kind::Real).unwrap();
+        i.set_many(&[vr("configuration")], &[1.0], Kind::Integer).unwrap();
+        i.enter_initialization().unwrap();
+        i.exit_initialization().unwrap();
+        let p = Params {
+            F: 1.5,
+            ..i.setup.params
+        };
+        let mut core = Simulator::<f64>::new(&p, 0.01).unwrap();
+        for k in 0..400 {
+            if k % 50 == 0 && k > 0 {
+                let f = [1.0, 4.0, 6.0][k / 50 % 3];
+                i.set_many(&[vr("F_command")], &[f], Kind::Real).unwrap();
+                core.set_friction(f).unwrap();
+                assert_eq!(i.sim.as_ref().unwrap().outputs(), core.outputs(), "at once, step {k}");
+            }
+            if k == 120 {
+                i.set_many(&[vr("F")], &[9.0], Kind::Real).unwrap();
+            }
+            i.do_step(k as f64 * 0.01, 0.01).unwrap();
+            core.step().unwrap();
+        }
+        assert_eq!(i.sim.as_ref().unwrap().outputs(), core.outputs());
+        assert!(core.outputs().events > 2, "it sticks and slides");
+        assert_eq!(get(&mut i, "F"), 9.0);
+        let (_, msg) = i.set_many(&[vr("F_command")], &[-1.0], Kind::Real).unwrap_err();
+        assert!(msg.contains("`F_command` = -1 rejected"), "{msg}");
+        let (_, msg) = i.set_many(&[vr("friction_source")], &[0.0], Kind::Integer).unwrap_err();
+        assert!(msg.contains("`friction_source` is fixed"), "{msg}");
+    }
+
+    /// Regression (fmu_state fuzzer, 53 runs/s): the tokens were regenerated from the whole
+    /// model description at every instantiation, serialization and deserialization.
+    #[test]
+    fn tokens_are_computed_once() {
+        for (v, token) in [(Version::Fmi2, guid()), (Version::Fmi3, instantiation_token())] {
+            assert_eq!(v.token(), token);
+            assert!(
+                std::ptr::eq(v.token(), v.token()),
+                "{v:?}: the same string, not a new one"
+            );
+        }
     }
 
     #[test]

@@ -62,13 +62,14 @@ fn root_element(fmi_version: &str, token_attribute: &str, description: &str, mor
     )
 }
 
-// Direct feedthrough from the input `a_in` (what `<ModelStructure>` declares).
+// Direct feedthrough from the inputs `a_in` and `F_command` (what `<ModelStructure>` declares).
 //
-// In co-simulation an output depends on `a_in` directly when setting a_in at a communication
-// point changes it at that same point, before any doStep. `Instance::set_many` hands a new a_in
-// to `Simulator::set_base_acceleration` at once, which (core/src/stepper/mod.rs) writes it into the
-// state's base-acceleration component and, only at t = 0 while still at rest, decides the
-// breakaway again. The state is in base-relative coordinates, so from `Simulator::outputs`:
+// In co-simulation an output depends on an input directly when setting the input at a
+// communication point changes it at that same point, before any doStep. `Instance::set_many`
+// hands a new a_in to `Simulator::set_base_acceleration` at once, which (core/src/stepper/mod.rs)
+// writes it into the state's base-acceleration component and, only at t = 0 while still at
+// rest, decides the breakaway again. The state is in base-relative coordinates, so from
+// `Simulator::outputs`:
 // - x_base, v_base, x1, v1, x2, v2: integrals of the motion; a_in reaches them only through a
 //   doStep (state). Likewise peak_x1, peak_x2 and dissipated_energy, accumulated over steps.
 // - a_base = a_in itself (factor 1 with excitation = 0, 0 with the internal pulse: a factor
@@ -78,18 +79,24 @@ fn root_element(fmi_version: &str, token_attribute: &str, description: &str, mor
 //   moves with the base, so its absolute acceleration is a_in (a1 in configuration 1, a2 in
 //   configuration 2), and the force holding it, friction_force, is m·a_in minus the spring and
 //   damper forces. The factor depends on the stick/slip mode, a discrete state: "discrete".
+//   base_force = k1·z1 + c1·v1 − friction_force follows friction_force.
 // - stuck and events: at t = 0 at rest a new a_in may turn a stick into a breakaway (counted as
 //   an event at t = 0) or back: a threshold, "dependent". Later the mode changes only in steps.
 // `der(a_in)` (FMI 3.0) acts only over the next doStep: no output depends on it directly.
+//
+// A new F_command (with friction_source = 1) goes to `Simulator::set_friction` at once: while
+// sliding the friction force is ∓F_command (a factor of the mode: "discrete"), and with it a1
+// (configuration 1), a2 (configuration 2) and base_force; a stuck mass breaks loose at once when
+// the new static friction cannot hold it, which changes stuck and events ("dependent").
 
-/// How the output named `name` depends directly on `a_in` (its dependenciesKind), or None when
-/// it depends on a_in only through the state (empty dependencies).
-pub fn a_in_feedthrough(name: &str) -> Option<&'static str> {
+/// The inputs the output named `name` depends on directly, each with its dependenciesKind
+/// (empty: it depends on the inputs only through the state).
+pub fn feedthrough(name: &str) -> &'static [(&'static str, &'static str)] {
     match name {
-        "a_base" => Some("fixed"),
-        "a1" | "a2" | "friction_force" => Some("discrete"),
-        "stuck" | "events" => Some("dependent"),
-        _ => None,
+        "a_base" => &[("a_in", "fixed")],
+        "a1" | "a2" | "friction_force" | "base_force" => &[("a_in", "discrete"), ("F_command", "discrete")],
+        "stuck" | "events" => &[("a_in", "dependent"), ("F_command", "dependent")],
+        _ => &[],
     }
 }
 
@@ -108,7 +115,13 @@ const PULSE_START: &[&str] = &[
 ];
 
 /// The stick-or-breakaway decision at t = 0 adds the friction law and forces.
-const FRICTION_START: &[&str] = &["F", "static_friction_ratio", "friction_law"];
+const FRICTION_START: &[&str] = &[
+    "F",
+    "static_friction_ratio",
+    "friction_law",
+    "friction_source",
+    "F_command",
+];
 
 /// The knowns (parameters and inputs, by name) an initial unknown depends on, or None for all.
 ///
@@ -126,7 +139,8 @@ pub fn initial_dependencies(v: &Variable) -> Option<Vec<&'static str>> {
     }
     Some(match v.name {
         "a_base" => PULSE_START.to_vec(),
-        "a1" | "a2" | "friction_force" | "stuck" | "events" => [PULSE_START, FRICTION_START].concat(),
+        // base_force = k1·z1 + c1·v1 − friction_force, and z1 = v1 = 0 at rest.
+        "a1" | "a2" | "friction_force" | "base_force" | "stuck" | "events" => [PULSE_START, FRICTION_START].concat(),
         "x_base" | "v_base" | "x1" | "v1" | "x2" | "v2" | "peak_x1" | "peak_x2" | "dissipated_energy" => vec![],
         _ => return None,
     })
@@ -386,13 +400,20 @@ fn fmi2_index(table: &[Variable], name: &str) -> usize {
         .unwrap_or_else(|| panic!("no FMI 2.0 variable `{name}`"))
 }
 
-/// ` dependencies=".." dependenciesKind=".."` of an output: `a_in` (named by `id`, the
-/// version's way to refer to a variable) or nothing ([`a_in_feedthrough`]).
+/// ` dependencies=".." dependenciesKind=".."` of an output: the inputs it depends on directly
+/// (named by `id`, the version's way to refer to a variable), or none ([`feedthrough`]).
 fn output_dependencies(v: &Variable, id: impl Fn(&str) -> String) -> String {
-    match a_in_feedthrough(v.name) {
-        Some(kind) => format!(" dependencies=\"{}\" dependenciesKind=\"{kind}\"", id("a_in")),
-        None => " dependencies=\"\"".into(),
+    let inputs = feedthrough(v.name);
+    if inputs.is_empty() {
+        return " dependencies=\"\"".into();
     }
+    let ids: Vec<String> = inputs.iter().map(|(input, _)| id(input)).collect();
+    let kinds: Vec<&str> = inputs.iter().map(|(_, kind)| *kind).collect();
+    format!(
+        " dependencies=\"{}\" dependenciesKind=\"{}\"",
+        ids.join(" "),
+        kinds.join(" ")
+    )
 }
 
 /// ` dependencies=".."` of an initial unknown ([`initial_dependencies`]; no attribute: all).
@@ -585,8 +606,11 @@ mod tests {
     #[test]
     fn dependencies_name_existing_variables() {
         let outputs: Vec<&str> = isolator_core::OUTPUTS.iter().map(|o| o.name).collect();
-        for name in ["a_base", "a1", "a2", "friction_force", "stuck", "events"] {
-            assert!(outputs.contains(&name) && a_in_feedthrough(name).is_some(), "{name}");
+        for name in ["a_base", "a1", "a2", "friction_force", "stuck", "events", "base_force"] {
+            assert!(outputs.contains(&name) && !feedthrough(name).is_empty(), "{name}");
+            for (input, _) in feedthrough(name) {
+                assert_eq!(by_name(input).unwrap().causality, Causality::Input, "{input}");
+            }
         }
         for v in VARIABLES.iter() {
             for known in initial_dependencies(v).unwrap_or_default() {

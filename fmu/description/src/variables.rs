@@ -52,6 +52,10 @@ pub enum Source {
     BaseAccelerationSlope,
     /// Output `i` of [`OUTPUTS`].
     Output(usize),
+    /// The parameter `friction_source`: where the kinetic friction force comes from.
+    FrictionSource,
+    /// The input `F_command`: the kinetic friction force when `friction_source` = 1.
+    FrictionCommand,
     /// The FMI 3.0 parameter `early_return_at_events`.
     EarlyReturn,
     /// The FMI 3.0 independent variable `time`.
@@ -93,10 +97,17 @@ impl Variable {
     }
 }
 
-/// Number of variables: the parameters, `first_natural_period`, `a_in`, the outputs and the three
-/// FMI 3.0-only variables `early_return_at_events`, `time` and `der(a_in)` (last, so that the
-/// FMI 2.0 value references and indices are those of a table without them).
-pub const COUNT: usize = PARAMETERS.len() + 2 + OUTPUTS.len() + 3;
+/// Number of variables: the parameters, `first_natural_period`, `a_in`, the outputs,
+/// `friction_source` and `F_command`, and the three FMI 3.0-only variables
+/// `early_return_at_events`, `time` and `der(a_in)` (last, so that the FMI 2.0 value references
+/// and indices are those of a table without them).
+pub const COUNT: usize = PARAMETERS.len() + 2 + OUTPUTS.len() + 2 + 3;
+
+/// Value reference of the parameter `friction_source`.
+pub const VR_FRICTION_SOURCE: u32 = (PARAMETERS.len() + 2 + OUTPUTS.len()) as u32;
+
+/// Value reference of the input `F_command`.
+pub const VR_F_COMMAND: u32 = VR_FRICTION_SOURCE + 1;
 
 /// Value reference of the FMI 3.0 parameter `early_return_at_events`.
 pub const VR_EARLY_RETURN: u32 = COUNT as u32 - 3;
@@ -143,8 +154,8 @@ const fn build() -> [Variable; COUNT] {
                 ParamKind::Enumeration(items) => Type::Integer(items),
             },
             causality: Causality::Parameter,
-            // The kinetic friction force may change during a run (semi-active friction).
-            variability: if i == F_INDEX {
+            // The isolator's physical parameters may change during a run (Simulator::retune).
+            variability: if p.tunable {
                 Variability::Tunable
             } else {
                 Variability::Fixed
@@ -218,6 +229,37 @@ const fn build() -> [Variable; COUNT] {
         };
         k += 1;
     }
+    // Semi-active control: importers drive inputs from a controller, not parameters.
+    v[VR_FRICTION_SOURCE as usize] = Variable {
+        vr: VR_FRICTION_SOURCE,
+        name: "friction_source",
+        unit: "",
+        description: "0: the kinetic friction force is the parameter F; 1: it is the input F_command",
+        fmi3_description: None,
+        ty: Type::Integer(FRICTION_SOURCES),
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        start: Some(0.0),
+        source: Source::FrictionSource,
+        fmi3_only: false,
+        derivative: None,
+    };
+    v[VR_F_COMMAND as usize] = Variable {
+        vr: VR_F_COMMAND,
+        name: "F_command",
+        unit: "N",
+        description: "kinetic friction force when friction_source = 1 (semi-active control), >= 0: takes effect \
+                      when set and holds over the next communication step; static friction is \
+                      static_friction_ratio times it",
+        fmi3_description: None,
+        ty: Type::Real,
+        causality: Causality::Input,
+        variability: Variability::Continuous,
+        start: Some(0.0),
+        source: Source::FrictionCommand,
+        fmi3_only: false,
+        derivative: None,
+    };
     let e = VR_EARLY_RETURN as usize;
     v[e] = Variable {
         vr: VR_EARLY_RETURN,
@@ -270,8 +312,11 @@ const fn build() -> [Variable; COUNT] {
     v
 }
 
-/// Index of `F` in [`PARAMETERS`] (checked by a test).
-const F_INDEX: usize = 7;
+/// The options of `friction_source`.
+const FRICTION_SOURCES: &[(i32, &str, &str)] = &[
+    (0, "Parameter", "the kinetic friction force is the parameter F"),
+    (1, "Input", "the kinetic friction force is the input F_command"),
+];
 
 /// The variable with value reference `vr`.
 pub fn by_vr(vr: u32) -> Option<&'static Variable> {
@@ -289,9 +334,15 @@ mod tests {
 
     #[test]
     fn table_matches_core() {
-        assert_eq!(PARAMETERS[F_INDEX].name, "F");
-        assert_eq!(by_name("F").unwrap().variability, Variability::Tunable);
+        for name in ["m1", "k2", "c1", "F", "static_friction_ratio"] {
+            assert_eq!(by_name(name).unwrap().variability, Variability::Tunable, "{name}");
+        }
+        for name in ["configuration", "excitation", "pulse_duration", "max_internal_step"] {
+            assert_eq!(by_name(name).unwrap().variability, Variability::Fixed, "{name}");
+        }
         assert_eq!(by_vr(VR_A_IN).unwrap().name, "a_in");
+        assert_eq!(by_vr(VR_FRICTION_SOURCE).unwrap().name, "friction_source");
+        assert_eq!(by_vr(VR_F_COMMAND).unwrap().name, "F_command");
         assert_eq!(by_vr(VR_EARLY_RETURN).unwrap().name, "early_return_at_events");
         assert_eq!(by_vr(VR_TIME).unwrap().name, "time");
         assert_eq!(by_vr(VR_A_IN_SLOPE).unwrap().derivative, Some(VR_A_IN));

@@ -11,7 +11,7 @@ use fmi_schema::fmi2::{Fmi2ModelDescription, ScalarVariableElement};
 use fmi_schema::fmi3::{Fmi3ModelDescription, Variable as Var3};
 use fmi_schema::traits::FmiModelDescription;
 use fmu_description::model_description::{
-    a_in_feedthrough, causality, fmi2_model_description, fmi2_variables, fmi3_model_description, guid, initial,
+    causality, feedthrough, fmi2_model_description, fmi2_variables, fmi3_model_description, guid, initial,
     instantiation_token, variability, MODEL_IDENTIFIER, MODEL_NAME,
 };
 use fmu_description::variables::{Causality, Type, Variable, VARIABLES};
@@ -24,8 +24,11 @@ fn the_fmi_words_are_the_ones_the_standard_asks_for() {
         let v = VARIABLES.iter().find(|v| v.name == name).unwrap();
         (causality(v), variability(v), initial(v))
     };
-    assert_eq!(words("k2"), ("parameter", "fixed", Some("exact")));
+    assert_eq!(words("pulse_duration"), ("parameter", "fixed", Some("exact")));
+    assert_eq!(words("k2"), ("parameter", "tunable", Some("exact")));
     assert_eq!(words("F"), ("parameter", "tunable", Some("exact")));
+    assert_eq!(words("friction_source"), ("parameter", "fixed", Some("exact")));
+    assert_eq!(words("F_command"), ("input", "continuous", None));
     assert_eq!(
         words("first_natural_period"),
         ("calculatedParameter", "fixed", Some("calculated"))
@@ -83,21 +86,20 @@ fn the_fmi2_description_reads_back_as_the_table() {
             (other, ty) => panic!("{}: {other:?} for {ty:?}", v.name),
         }
     }
-    // Outputs by 1-based index; `a_in`'s index is where the table has it.
-    let a_in = 1 + table.iter().position(|v| v.name == "a_in").unwrap() as u32;
+    // Outputs by 1-based index; an input's index is where the table has it.
+    let index = |name: &str| 1 + table.iter().position(|v| v.name == name).unwrap() as u32;
     let outputs = &md.model_structure.outputs.unknowns;
     let expected: Vec<&&Variable> = table.iter().filter(|v| v.causality == Causality::Output).collect();
     assert_eq!(outputs.len(), expected.len());
     for (u, v) in outputs.iter().zip(expected) {
         assert_eq!(table[u.index as usize - 1].name, v.name);
         let kinds: Vec<String> = u.dependencies_kind.iter().map(|k| k.to_string()).collect();
-        match a_in_feedthrough(v.name) {
-            Some(kind) => assert_eq!(
-                (u.dependencies.as_slice(), kinds),
-                (&[a_in][..], vec![kind.to_string()])
-            ),
-            None => assert!(u.dependencies.is_empty() && kinds.is_empty(), "{}", v.name),
-        }
+        let inputs = feedthrough(v.name);
+        let expected: (Vec<u32>, Vec<String>) = (
+            inputs.iter().map(|(i, _)| index(i)).collect(),
+            inputs.iter().map(|(_, k)| k.to_string()).collect(),
+        );
+        assert_eq!((u.dependencies.clone(), kinds), expected, "{}", v.name);
     }
 }
 
@@ -188,7 +190,7 @@ fn the_fmi3_description_reads_back_as_the_table() {
             other => panic!("{other:?}"),
         }
     }
-    let a_in = VARIABLES.iter().find(|v| v.name == "a_in").unwrap().vr;
+    let vr = |name: &str| VARIABLES.iter().find(|v| v.name == name).unwrap().vr;
     let outputs: Vec<_> = md.model_structure.outputs().collect();
     let expected: Vec<&Variable> = VARIABLES.iter().filter(|v| v.causality == Causality::Output).collect();
     assert_eq!(outputs.len(), expected.len());
@@ -199,10 +201,12 @@ fn the_fmi3_description_reads_back_as_the_table() {
             .dependencies_kind
             .as_ref()
             .map(|k| k.0.iter().map(|k| k.to_string()).collect::<Vec<_>>());
-        match a_in_feedthrough(v.name) {
-            Some(kind) => assert_eq!((deps, kinds), (Some(vec![a_in]), Some(vec![kind.to_string()]))),
-            // Present and empty: depends on no known directly (absent would mean all of them).
-            None => assert_eq!((deps, kinds), (Some(vec![]), None), "{}", v.name),
-        }
+        let inputs = feedthrough(v.name);
+        let expected = (
+            Some(inputs.iter().map(|(i, _)| vr(i)).collect::<Vec<_>>()),
+            // Present and empty dependencies: no known directly (absent would mean all of them).
+            (!inputs.is_empty()).then(|| inputs.iter().map(|(_, k)| k.to_string()).collect::<Vec<_>>()),
+        );
+        assert_eq!((deps, kinds), expected, "{}", v.name);
     }
 }
