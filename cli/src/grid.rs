@@ -50,6 +50,12 @@ fn number(param: usize, s: &str, what: &str, spec: &str) -> Result<f64> {
 /// Parses `NAME=START:STOP:STEP` (inclusive of STOP when it falls on the grid, STEP > 0,
 /// START <= STOP) or `NAME=v1,v2,...`.
 pub fn parse_axis(spec: &str) -> Result<Axis> {
+    parse_axis_within(spec, MAX_POINTS)
+}
+
+/// [`parse_axis`] of an axis that may have at most `max` values: a range with more is refused
+/// before its values are made (a sidecar's sweeps are read within the points it claims).
+pub fn parse_axis_within(spec: &str, max: usize) -> Result<Axis> {
     let (name, rest) = spec
         .split_once('=')
         .ok_or_else(|| anyhow!("--sweep `{spec}`: expected NAME=START:STOP:STEP or NAME=v1,v2,..."))?;
@@ -71,8 +77,8 @@ pub fn parse_axis(spec: &str) -> Result<Axis> {
             bail!("--sweep {spec}: bad range, STOP {stop} is below START {start}");
         }
         let n = range_len(start, stop, step);
-        if n > MAX_POINTS as f64 {
-            bail!("--sweep {spec}: the range has {n} points, more than {MAX_POINTS}");
+        if n > max as f64 {
+            bail!("--sweep {spec}: the range has {n} points, more than {max}");
         }
         range(start, stop, step)
     } else {
@@ -82,6 +88,9 @@ pub fn parse_axis(spec: &str) -> Result<Axis> {
     };
     if values.is_empty() {
         bail!("--sweep {spec}: no values");
+    }
+    if values.len() > max {
+        bail!("--sweep {spec}: {} values, more than {max}", values.len());
     }
     // Each value must be acceptable on its own (ranges across parameters are checked per run).
     let mut p = Params::default();

@@ -193,7 +193,7 @@ fn simulate(sim: &mut SweepStepper<f64>, duration: f64) -> Result<RunMetrics> {
     };
     let mut taken = 0;
     while taken + 1 < steps {
-        taken += sim.step_internals((steps - 1 - taken) as usize, &mut after_step) as u64;
+        taken += sim.step_internals((steps - 1 - taken) as usize, &mut after_step)? as u64;
     }
     // The last step ends exactly at the stop time, whatever the rounding of k·h.
     let rest = duration - sim.simulator().time();

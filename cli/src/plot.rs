@@ -2,6 +2,7 @@
 //! rendered by resvg with the DejaVu fonts) when the path ends in `.png`.
 
 use anyhow::{anyhow, Result};
+use plotters::coord::ranged1d::Ranged;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -12,7 +13,8 @@ pub struct Series<'a> {
     pub y: &'a [f64],
 }
 
-const COLORS: [RGBColor; 6] = [
+/// The palette of every plot, in the order curves take it.
+pub const COLORS: [RGBColor; 6] = [
     RGBColor(0, 0, 0),
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
@@ -103,15 +105,8 @@ pub fn line_plot_svg(title: &str, x_label: &str, y_label: &str, series: &[Series
             .draw()
             .map_err(|e| err(&e))?;
         for (i, s) in series.iter().enumerate() {
-            let color = COLORS[i % COLORS.len()];
-            chart
-                .draw_series(LineSeries::new(
-                    s.x.iter().copied().zip(s.y.iter().copied()),
-                    color.stroke_width(2),
-                ))
-                .map_err(|e| err(&e))?
-                .label(s.label.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
+            let pts = s.x.iter().copied().zip(s.y.iter().copied()).collect();
+            draw_curve(&mut chart, pts, COLORS[i % COLORS.len()], false, Some(&s.label))?;
         }
         chart
             .configure_series_labels()
@@ -122,4 +117,42 @@ pub fn line_plot_svg(title: &str, x_label: &str, y_label: &str, series: &[Series
         root.present().map_err(|e| err(&e))?;
     }
     Ok(svg)
+}
+
+/// Draws one curve into `chart`, solid (2 px) or dashed (1 px) in `color`, with a legend entry
+/// when `label` is given.
+pub fn draw_curve<'a, DB: DrawingBackend + 'a, X: Ranged<ValueType = f64>, Y: Ranged<ValueType = f64>>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    pts: Vec<(f64, f64)>,
+    color: RGBColor,
+    dashed: bool,
+    label: Option<&str>,
+) -> Result<()> {
+    let err = |e: &dyn std::fmt::Display| anyhow!("{e}");
+    let style = color.stroke_width(if dashed { 1 } else { 2 });
+    let anno = if dashed {
+        chart
+            .draw_series(DashedLineSeries::new(pts, 6, 4, style))
+            .map_err(|e| err(&e))?
+    } else {
+        chart.draw_series(LineSeries::new(pts, style)).map_err(|e| err(&e))?
+    };
+    if let Some(label) = label {
+        anno.label(label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
+    }
+    Ok(())
+}
+
+/// Draws the legend of `chart` in its lower left corner, on a translucent white box.
+pub fn draw_legend<'a, DB: DrawingBackend + 'a, X: Ranged<ValueType = f64>, Y: Ranged<ValueType = f64>>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+) -> Result<()> {
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| anyhow!("{e}"))
 }

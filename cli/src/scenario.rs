@@ -1,9 +1,14 @@
 //! What to simulate: parameters by their shared names, the time grid and an optional
 //! external base-acceleration signal.
 
+use crate::units::{parse_quantity, Quantity};
 use anyhow::{anyhow, bail, Context, Result};
-use isolator_core::{param_index, Excitation, ParamKind, Params, PARAMETERS};
+use isolator_core::{param_index, Excitation, ParamKind, Params, Work, MAX_WORK_PER_CALL, PARAMETERS};
 use std::path::Path;
+
+/// Most work units (internal steps; see `isolator_core::work`) one `simulate` run may take:
+/// about a minute of event-free steps on a desktop, more with frequent transitions.
+pub const MAX_WORK_PER_RUN: f64 = 2.0e9;
 
 /// A base-acceleration signal a_in(t), m/s², linear between samples and held after the last.
 #[derive(Clone, Debug, PartialEq)]
@@ -18,6 +23,11 @@ impl InputSignal {
     pub fn read_csv(path: &Path) -> Result<Self> {
         let text =
             std::fs::read_to_string(path).with_context(|| format!("cannot read input file {}", path.display()))?;
+        Self::parse_csv(&text, path)
+    }
+
+    /// [`InputSignal::read_csv`] on the file's text; `path` only names it in messages.
+    pub fn parse_csv(text: &str, path: &Path) -> Result<Self> {
         let mut lines = text
             .lines()
             .enumerate()
@@ -51,8 +61,8 @@ impl InputSignal {
                 }
                 Ok(v)
             };
-            let t = get(it, "time")?;
-            if let Some(&last) = sig.time.last() {
+            let (t, a) = (get(it, "time")?, get(ia, "a_in")?);
+            if let (Some(&last), Some(&a_last)) = (sig.time.last(), sig.a_in.last()) {
                 if t <= last {
                     bail!(
                         "{}:{}: time {t} does not increase (previous {last})",
@@ -60,9 +70,26 @@ impl InputSignal {
                         n + 1
                     );
                 }
+                // `at` interpolates with these differences: each must be a number, or a_in
+                // between the two samples would not be (fuzzing found 0,-1.7e308 then
+                // 5e-324,1.7e308 giving NaN at t = 0).
+                if !(t - last).is_finite() {
+                    bail!(
+                        "{}:{}: time {t:?} is too far from the previous {last:?} (the interval is not finite)",
+                        path.display(),
+                        n + 1
+                    );
+                }
+                if !(a - a_last).is_finite() {
+                    bail!(
+                        "{}:{}: a_in {a:?} is too far from the previous {a_last:?} (the change is not finite)",
+                        path.display(),
+                        n + 1
+                    );
+                }
             }
             sig.time.push(t);
-            sig.a_in.push(get(ia, "a_in")?);
+            sig.a_in.push(a);
         }
         if sig.time.is_empty() {
             bail!("{}: no samples after the header", path.display());
@@ -109,8 +136,12 @@ pub fn apply_sets(params: &mut Params, sets: &[String]) -> Result<()> {
             .split_once('=')
             .ok_or_else(|| anyhow!("--set `{s}`: expected NAME=VALUE, for example --set F=3.1"))?;
         let i = param_by_name(name.trim(), &format!("--set {s}"))?;
-        let v = parse_value(i, value).with_context(|| format!("--set {s}"))?;
-        params.set_index(i, v).map_err(|e| anyhow!("--set {s}: {e}"))?;
+        let v = read_value(i, value).with_context(|| format!("--set {s}"))?;
+        params.set_index(i, v.si).map_err(|e| anyhow!("--set {s}: {e}"))?;
+        if v.had_unit {
+            let p = &PARAMETERS[i];
+            eprintln!("--set {s}: {} = {} {}", p.name, v.si, p.unit);
+        }
     }
     Ok(())
 }
@@ -127,17 +158,26 @@ pub fn param_by_name(name: &str, option: &str) -> Result<usize> {
     })
 }
 
-/// The value of parameter `i` written as a number, or for an enumeration also as its option
+/// The value of parameter `i` in SI units, written as a number, a number with a unit of the
+/// parameter's kind (`11ms`, see [`crate::units`]), or for an enumeration also as its option
 /// name (`--set friction_law=Erf`); surrounding blanks are ignored. Not checked for range or
 /// finiteness (the callers do, each with its own message).
 pub fn parse_value(i: usize, value: &str) -> Result<f64> {
+    Ok(read_value(i, value)?.si)
+}
+
+/// [`parse_value`], telling whether a unit was written.
+fn read_value(i: usize, value: &str) -> Result<Quantity> {
     let value = value.trim();
     if let ParamKind::Enumeration(opts) = PARAMETERS[i].kind {
         if let Some((v, _, _)) = opts.iter().find(|(_, n, _)| n.eq_ignore_ascii_case(value)) {
-            return Ok(*v as f64);
+            return Ok(Quantity {
+                si: *v as f64,
+                had_unit: false,
+            });
         }
     }
-    value.parse::<f64>().map_err(|_| anyhow!("`{value}` is not a number"))
+    parse_quantity(value, PARAMETERS[i].unit)
 }
 
 impl Scenario {
@@ -190,7 +230,26 @@ impl Scenario {
         if self.stop_time / self.output_interval > 1e8 {
             bail!("--stop-time / --output-interval gives more than 1e8 rows; choose a larger interval");
         }
+        self.check_work()?;
         Self::check_input(self.params.excitation, self.input.is_some())
+    }
+
+    /// Refuses, before any backend starts, a run whose work (see `isolator_core::work`) exceeds
+    /// the core's limit per output interval or [`MAX_WORK_PER_RUN`] in all.
+    fn check_work(&self) -> Result<()> {
+        let interval = self.output_interval;
+        let work = Work::of(&self.params, interval).map_err(|e| anyhow!("--output-interval {interval} s: {e}"))?;
+        work.within(MAX_WORK_PER_CALL)
+            .map_err(|e| anyhow!("--output-interval {interval} s: {e}"))?;
+        let run = work.of_run(self.stop_time);
+        if run > MAX_WORK_PER_RUN {
+            bail!(
+                "--stop-time {} s: the run takes {run:.3e} work units, more than the limit of {MAX_WORK_PER_RUN:e} per run \
+                 (about a minute); {work}. Shorten the run or make the system slower",
+                self.stop_time
+            );
+        }
+        Ok(())
     }
 
     /// External excitation needs an input signal; the internal pulse refuses one.

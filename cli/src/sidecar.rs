@@ -7,7 +7,7 @@
 //! up; JSON because every tool reads it (Python's `json`, jq) and serde_json writes and checks it
 //! here. `isolator merge` reads it to refuse shards that are not of one grid and one version.
 
-use crate::grid::{parse_axis, Grid, Shard};
+use crate::grid::{parse_axis, parse_axis_within, Grid, Shard, MAX_POINTS};
 use anyhow::{anyhow, bail, Result};
 use isolator_core::PARAMETERS;
 use serde::{Deserialize, Serialize};
@@ -99,7 +99,13 @@ impl Provenance {
                 csv.display()
             )
         })?;
-        let p = parse(&text).map_err(|e| anyhow!("{}: {e}", path.display()))?;
+        Self::parse(&text, csv)
+    }
+
+    /// [`Provenance::read`] on the sidecar's text; `csv` only names the files in messages.
+    pub fn parse(text: &str, csv: &Path) -> Result<Provenance> {
+        let path = path_for(csv);
+        let p = parse(text).map_err(|e| anyhow!("{}: {e}", path.display()))?;
         p.check().map_err(|e| anyhow!("{}: {e}", path.display()))?;
         Ok(p)
     }
@@ -110,8 +116,27 @@ impl Provenance {
         if s.count == 0 || s.index == 0 || s.index > s.count {
             bail!("bad shard {}/{} (I must be between 1 and N)", s.index, s.count);
         }
-        let axes = self.axes()?;
-        let points: usize = axes.iter().map(|a| a.1.len()).product();
+        if self.points > MAX_POINTS {
+            bail!(
+                "says points = {}, more than a grid may have ({MAX_POINTS})",
+                self.points
+            );
+        }
+        // Each axis within what the claimed points leave it, so that a sidecar whose sweeps
+        // make a larger grid is refused before their values are made: three axes of 1e8
+        // values (found while writing the CSV fuzz target) took 2.4 GB and minutes, and then
+        // overflowed the product.
+        let mut points = 1usize;
+        for spec in &self.sweeps {
+            let axis = parse_axis_within(spec, self.points / points).map_err(|e| {
+                anyhow!(
+                    "says points = {} but its sweeps `{}` make more ({e})",
+                    self.points,
+                    self.sweeps.join(" ")
+                )
+            })?;
+            points *= axis.values.len();
+        }
         if points != self.points {
             bail!(
                 "says points = {} but its sweeps `{}` make {points} points",

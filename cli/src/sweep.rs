@@ -328,15 +328,33 @@ impl SweepFile {
     /// Reads a sweep CSV and its sidecar, and checks that the one describes the other.
     pub fn read(path: &Path) -> Result<SweepFile> {
         let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-        let mut lines = text.lines();
-        let header = lines.next().unwrap_or("").to_string();
-        if header.starts_with(OLD_MAGIC) {
+        Self::check_magic(&text, path)?;
+        let provenance = Provenance::read(path)?;
+        Self::with_provenance(&text, path, provenance)
+    }
+
+    /// [`SweepFile::read`] on the texts of the CSV and of its sidecar; `path` only names them
+    /// in messages.
+    pub fn parse(text: &str, sidecar: &str, path: &Path) -> Result<SweepFile> {
+        Self::check_magic(text, path)?;
+        Self::with_provenance(text, path, Provenance::parse(sidecar, path)?)
+    }
+
+    /// Refuses the CSVs of isolator 0.1.0, which kept their provenance inside.
+    fn check_magic(text: &str, path: &Path) -> Result<()> {
+        if text.starts_with(OLD_MAGIC) {
             bail!(
                 "{}: written by an older isolator that kept its provenance in a `{OLD_MAGIC}` line inside the CSV; run that sweep again for a plain CSV and its .json provenance file",
                 path.display()
             );
         }
-        let provenance = Provenance::read(path)?;
+        Ok(())
+    }
+
+    /// The CSV's text checked against its provenance.
+    fn with_provenance(text: &str, path: &Path, provenance: Provenance) -> Result<SweepFile> {
+        let mut lines = text.lines();
+        let header = lines.next().unwrap_or("").to_string();
         if header.split(',').ne(provenance.columns.iter().map(String::as_str)) {
             bail!(
                 "{} does not describe {}: it lists the columns `{}` but the CSV's header is `{header}`",
@@ -391,11 +409,25 @@ impl SweepFile {
 /// `isolator merge`: checks that the shards are of one grid and one isolator version, none
 /// missing or repeated, and writes the rows in grid order with the whole grid's sidecar.
 pub fn merge(a: &MergeArgs) -> Result<String> {
-    let mut files = a
+    let files = a
         .inputs
         .iter()
         .map(|p| SweepFile::read(p))
         .collect::<Result<Vec<_>>>()?;
+    let shards = files.len();
+    let (text, provenance) = merge_files(files)?;
+    write_with_sidecar(&a.csv, &text, &provenance)?;
+    Ok(format!(
+        "merged {shards} shards, {} rows, into {} (provenance in {})\n",
+        provenance.points,
+        a.csv.display(),
+        sidecar::path_for(&a.csv).display()
+    ))
+}
+
+/// The merged CSV's text and provenance from shard files read and checked each on its own:
+/// they must be shards of one grid by one version, each shard once.
+pub fn merge_files(mut files: Vec<SweepFile>) -> Result<(String, Provenance)> {
     if files.is_empty() {
         bail!("merge needs at least one shard CSV");
     }
@@ -413,14 +445,7 @@ pub fn merge(a: &MergeArgs) -> Result<String> {
         shard: Shard::WHOLE,
         ..first.provenance.clone()
     };
-    write_with_sidecar(&a.csv, &text, &provenance)?;
-    Ok(format!(
-        "merged {} shards, {} rows, into {} (provenance in {})\n",
-        files.len(),
-        provenance.points,
-        a.csv.display(),
-        sidecar::path_for(&a.csv).display()
-    ))
+    Ok((text, provenance))
 }
 
 /// Every file against the first: one isolator version, one grid, one shard count.

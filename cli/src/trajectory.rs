@@ -56,6 +56,11 @@ impl Trajectory {
     /// Reads a CSV written by [`Trajectory::write_csv`] (or any with the same header).
     pub fn read_csv(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+        Self::parse_csv(&text, path)
+    }
+
+    /// [`Trajectory::read_csv`] on the file's text; `path` only names it in messages.
+    pub fn parse_csv(text: &str, path: &Path) -> Result<Self> {
         let mut lines = text.lines();
         let head = lines.next().ok_or_else(|| anyhow!("{}: empty", path.display()))?;
         let cols: Vec<&str> = head.split(',').map(|c| c.trim().trim_matches('"')).collect();
@@ -84,6 +89,51 @@ impl Trajectory {
         }
         Ok(t)
     }
+}
+
+/// The header of a CSV text: its line number (from 1), the line, its column names trimmed and unquoted.
+pub struct CsvHeader<'a> {
+    pub line: usize,
+    pub text: &'a str,
+    pub columns: Vec<&'a str>,
+}
+
+/// A CSV text's header and its data lines, numbered from 1, blank and `#` comment lines left
+/// out. `name` names the file and `expected` says what the header should hold, in the message
+/// for a text with no header.
+pub fn csv_header<'a>(
+    text: &'a str,
+    name: &str,
+    expected: &str,
+) -> Result<(CsvHeader<'a>, impl Iterator<Item = (usize, &'a str)> + 'a)> {
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l))
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let (line, header) = lines
+        .next()
+        .ok_or_else(|| anyhow!("{name}: empty file, expected a header {expected}"))?;
+    let columns = header.split(',').map(|c| c.trim().trim_matches('"')).collect();
+    Ok((
+        CsvHeader {
+            line,
+            text: header,
+            columns,
+        },
+        lines,
+    ))
+}
+
+/// A CSV field as a finite number; `place` (`file:line`) and `column` name it in the messages.
+pub fn parse_finite(place: &str, column: &str, text: &str) -> Result<f64> {
+    let v: f64 = text
+        .parse()
+        .map_err(|_| anyhow!("{place}: {column} `{text}` is not a number"))?;
+    if !v.is_finite() {
+        bail!("{place}: {column} `{text}` is not a finite number");
+    }
+    Ok(v)
 }
 
 /// Shortest text that reads back as the same f64 (Rust's `{:?}` round-trips), integers plain.

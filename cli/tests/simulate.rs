@@ -62,7 +62,7 @@ fn csv_has_every_output_from_zero_to_the_stop_time_and_matches_the_core() {
     p.set("F", 4.0).unwrap();
     let mut sim = Simulator::<f64>::new(&p, 0.25).unwrap();
     for row in &t.rows[1..] {
-        sim.step();
+        sim.step().unwrap();
         assert_eq!(&row[1..], &sim.outputs().to_array()[..], "t = {}", row[0]);
     }
     assert!(
@@ -236,4 +236,85 @@ fn option_help(help: &str, option: &str) -> String {
         .map(str::trim)
         .collect::<Vec<_>>()
         .join(" ")
+}
+
+/// Issue 21's command: a stiff set is refused by every backend before any starts, naming the
+/// flag, the parameters and the numbers (it used to blame the output interval: "the step must
+/// be finite and > 0 (got 0.1)"); a run too long in all names --stop-time.
+#[test]
+fn costly_runs_are_refused_before_any_backend_starts() {
+    let csv = tmp("costly.csv");
+    let stiff = [
+        "--set",
+        "configuration=1",
+        "--set",
+        "m1=1e-9",
+        "--set",
+        "k1=1e12",
+        "--set",
+        "pulse_duration=1",
+    ];
+    for backend in ["native", "fmu", "fmu3", "qemu-m4f", "qemu-m7"] {
+        let mut args = vec![
+            "simulate",
+            "--backend",
+            backend,
+            "--stop-time",
+            "1",
+            "--output-interval",
+            "0.1",
+        ];
+        args.extend(stiff);
+        args.extend(["--csv", csv.to_str().unwrap()]);
+        let (ok, _, err) = isolator(&args);
+        assert!(!ok, "{backend}");
+        for part in [
+            "--output-interval 0.1 s",
+            "too much work",
+            "3.162e10 1/s",
+            "k1 and m1",
+            "6.325e9 internal steps",
+        ] {
+            assert!(err.contains(part), "{backend}: `{part}` not in: {err}");
+        }
+    }
+    let mut args = vec!["simulate", "--stop-time", "1e4", "--output-interval", "1e-3"];
+    args.extend(stiff);
+    args.extend(["--set", "m1=1e-3", "--csv", csv.to_str().unwrap()]);
+    let (ok, _, err) = isolator(&args);
+    assert!(
+        !ok && err.contains("--stop-time 10000 s") && err.contains("per run"),
+        "{err}"
+    );
+}
+
+#[test]
+fn values_with_units_are_the_same_run_as_si_numbers_and_the_si_value_is_shown() {
+    let run = |sets: &[&str], name: &str| {
+        let csv = tmp(name);
+        let mut args = vec!["simulate", "--csv", csv.to_str().unwrap()];
+        for s in sets {
+            args.extend(["--set", s]);
+        }
+        let (ok, _, stderr) = isolator(&args);
+        assert!(ok, "{stderr}");
+        (std::fs::read_to_string(&csv).unwrap(), stderr)
+    };
+    let (si, quiet) = run(&["m2=0.05", "pulse_duration=0.011", "F=2"], "si.csv");
+    let (units, shown) = run(&["m2=50g", "pulse_duration=11 ms", "F=2N"], "units.csv");
+    assert_eq!(units, si, "the same CSV, bit for bit");
+    assert_eq!(quiet, "", "SI numbers are not repeated");
+    for line in [
+        "--set m2=50g: m2 = 0.05 kg",
+        "--set pulse_duration=11 ms: pulse_duration = 0.011 s",
+        "--set F=2N: F = 2 N",
+    ] {
+        assert!(shown.lines().any(|l| l == line), "no line `{line}` in:\n{shown}");
+    }
+    let (ok, _, stderr) = isolator(&["simulate", "--csv", tmp("bad.csv").to_str().unwrap(), "--set", "F=3kg"]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("--set F=3kg: `3kg` is not a number, nor a number in one of the units of N: N, kN, lbf"),
+        "{stderr}"
+    );
 }

@@ -8,7 +8,7 @@ use super::Backend;
 use crate::scenario::Scenario;
 use crate::trajectory::{Trajectory, COLUMNS};
 use anyhow::{anyhow, bail, Context, Result};
-use isolator_core::{Excitation, Params, Simulator, PARAMETERS};
+use isolator_core::{Excitation, ParamError, Params, Real, Simulator, PARAMETERS};
 use isolator_link::builds::{elf_dir, QEMU_ARGS};
 use isolator_link::{
     decode_body, encode_frame, Ack, DecodeError, Decoder, DoneInfo, ErrorInfo, FrameError, HelloInfo, Param, Request,
@@ -402,10 +402,15 @@ impl Backend for Qemu {
     fn run(&mut self, sc: &Scenario) -> Result<Trajectory> {
         // The device's core is the host's in the build's scalar: the host's refusal has the
         // whole message, where the device can send only a code.
-        let h = sc.output_interval;
+        // And within the device's work limit, which is smaller than the host's.
+        let (h, limit) = (sc.output_interval, self.build.work_limit());
+        fn configure<T: Real>(p: &Params, h: f64, limit: f64) -> Result<(), ParamError> {
+            let mut sim = Simulator::<T>::BLANK;
+            sim.configure_within(p, h, limit)
+        }
         match self.build.scalar {
-            "f32" => Simulator::<f32>::new(&sc.params, h).map(drop),
-            _ => Simulator::<f64>::new(&sc.params, h).map(drop),
+            "f32" => configure::<f32>(&sc.params, h, limit),
+            _ => configure::<f64>(&sc.params, h, limit),
         }
         .with_context(|| format!("{} ({} core) refuses these parameters", self.name, self.build.scalar))?;
         let mut session = Session::start(self.build)?;
