@@ -25,12 +25,12 @@ fn sliding<T: Real>(configuration: f64) -> Simulator<T> {
     let tp = p.effective_pulse_duration();
     let mut sim = Simulator::<T>::new(&p, tp / 1000.0).unwrap();
     for _ in 0..1300 {
-        sim.step();
+        sim.step().unwrap();
     }
     let mut probe = sim.clone();
     let before = probe.outputs().events;
     for _ in 0..STEPS {
-        probe.step();
+        probe.step().unwrap();
     }
     assert_eq!(
         probe.outputs().events,
@@ -46,7 +46,7 @@ fn step<T: Real>(c: &mut Criterion, label: &str, configuration: f64) {
             || sliding::<T>(configuration),
             |sim| {
                 for _ in 0..STEPS {
-                    sim.step();
+                    sim.step().unwrap();
                 }
                 black_box(sim.outputs().x1)
             },
@@ -62,7 +62,7 @@ fn pulse<T: Real>(c: &mut Criterion, label: &str, configuration: f64) {
         b.iter(|| {
             let mut sim = Simulator::<T>::new(black_box(&p), tp / 1000.0).unwrap();
             for _ in 0..1000 {
-                sim.step();
+                sim.step().unwrap();
             }
             black_box(sim.outputs().peak_x1)
         })

@@ -1,5 +1,5 @@
 //! Cost of one FMI 2.0 communication step through the FMU's C exports (fmi2DoStep + fmi2GetReal
-//! of all 15 outputs) against the native core's step + outputs, one internal step per
+//! of all 16 outputs) against the native core's step + outputs, one internal step per
 //! communication step, sliding in the free-vibration phase (no transition nearby).
 //! The same through the FMI 3.0 exports (fmi3DoStep + fmi3GetFloat64), which share the layer.
 //! Each iteration is 100 round trips: divide the times by 100.
@@ -42,7 +42,7 @@ fn native(c: &mut Criterion) {
                 sim
             },
             |sim| {
-                let mut out = [0.0; 15];
+                let mut out = [0.0; OUTPUTS.len()];
                 for _ in 0..100 {
                     sim.advance(black_box(h), 0.0, 0.0).unwrap();
                     out = black_box(sim.outputs().to_array());
@@ -106,7 +106,7 @@ fn fmi2(c: &mut Criterion) {
         b.iter_batched_ref(
             || instance(h),
             |i| {
-                let mut out = [0.0; 15];
+                let mut out = [0.0; OUTPUTS.len()];
                 for _ in 0..100 {
                     unsafe {
                         fmu::fmi2DoStep(i.c, i.t, black_box(h), 1);
@@ -172,7 +172,7 @@ fn fmi3(c: &mut Criterion) {
         b.iter_batched_ref(
             || instance3(h),
             |i| {
-                let mut out = [0.0; 15];
+                let mut out = [0.0; OUTPUTS.len()];
                 let (mut a, mut b, mut e, mut l) = (false, false, false, 0.0);
                 for _ in 0..100 {
                     unsafe {

@@ -3,8 +3,9 @@
     python fmu_importers.py fmpy|fmpy3|libcosim|ecos FMU JOBS.json OUTDIR
 
 JOBS.json: [{"id", "start_values": {name: value}, "stop_time", "output_interval",
-             "input": null | {"time": [...], "a_in": [...]}, "derivatives": bool}]
-Each OUTDIR/IMPORTER_ID.csv has the header `time,<the 15 outputs>` and values in repr form.
+             "input": null | {"time": [...], INPUT: [...], ...}, "derivatives": bool}]
+where each INPUT (a_in, F_command) is an input variable's values at the times.
+Each OUTDIR/IMPORTER_ID.csv has the header `time,<the 16 outputs>` and values in repr form.
 fmpy and fmpy3 modes also run validate_fmu and fail (exit 1) on any problem. fmpy3 runs the FMI 3.0
 FMU; a job with "early_return": true sets early_return_at_events and earlyReturnAllowed, and its CSV
 has a row at every early return besides the communication points. ecos runs either version.
@@ -14,9 +15,18 @@ import json
 import os
 import sys
 
+# isolator_core::OUTPUTS, in its order (the FMU's output variables).
 OUTPUTS = ["x_base", "v_base", "a_base", "x1", "v1", "a1", "x2", "v2", "a2", "friction_force",
-           "stuck", "peak_x1", "peak_x2", "dissipated_energy", "events"]
-ENUMS = {"configuration", "friction_law", "excitation"}
+           "stuck", "peak_x1", "peak_x2", "dissipated_energy", "events", "base_force"]
+ENUMS = {"configuration", "friction_law", "excitation", "friction_source"}
+
+
+def signal(job):
+    """fmpy's input signal of a job: a structured array with `time` and each input."""
+    import numpy as np
+    names = ["time"] + [k for k in job["input"] if k != "time"]
+    return np.array(list(zip(*(job["input"][n] for n in names))),
+                    dtype=[(n, np.float64) for n in names])
 
 
 def write(path, rows):
@@ -31,7 +41,6 @@ def typed(name, value):
 
 
 def run_fmpy3(fmu, jobs, out):
-    import numpy as np
     from fmpy import simulate_fmu
     from fmpy.validation import validate_fmu
 
@@ -43,9 +52,7 @@ def run_fmpy3(fmu, jobs, out):
     for job in jobs:
         kw = {}
         if job.get("input"):
-            sig = np.array(list(zip(job["input"]["time"], job["input"]["a_in"])),
-                           dtype=[("time", np.float64), ("a_in", np.float64)])
-            kw["input"] = sig
+            kw["input"] = signal(job)
         start = {k: typed(k, v) for k, v in job["start_values"].items()}
         if job.get("early_return"):
             start["early_return_at_events"] = True
@@ -57,7 +64,6 @@ def run_fmpy3(fmu, jobs, out):
 
 
 def run_fmpy(fmu, jobs, out):
-    import numpy as np
     from fmpy import simulate_fmu
     from fmpy.validation import validate_fmu
 
@@ -74,9 +80,7 @@ def run_fmpy(fmu, jobs, out):
             continue
         kw = {}
         if job.get("input"):
-            sig = np.array(list(zip(job["input"]["time"], job["input"]["a_in"])),
-                           dtype=[("time", np.float64), ("a_in", np.float64)])
-            kw["input"] = sig
+            kw["input"] = signal(job)
             kw["set_input_derivatives"] = bool(job.get("derivatives"))
         start = {k: typed(k, v) for k, v in job["start_values"].items()}
         r = simulate_fmu(fmu, start_values=start, stop_time=job["stop_time"],

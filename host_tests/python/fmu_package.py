@@ -170,17 +170,25 @@ INITIAL_BASES = [
     {"excitation": 0, "a_in": 100.0},
     {"excitation": 0, "a_in": 2.0, "configuration": 1},
     {"friction_law": 1},
+    {"friction_source": 1, "F_command": 2.0},
+    {"friction_source": 1, "F_command": 2.0, "configuration": 1},
 ]
 
-# Setups for the outputs' feedthrough from a_in at a communication point: (start values, steps
-# of 0.01 s before a_in changes, the new a_in). Stuck in configuration 2 and 1, slipping, a
-# breakaway at t = 0 at rest, and the internal pulse, which ignores a_in.
+# Setups for the outputs' feedthrough from an input at a communication point: (start values,
+# steps of 0.01 s before the input changes, the input, its new value). For a_in: stuck in
+# configuration 2 and 1, slipping, a breakaway at t = 0 at rest, and the internal pulse, which
+# ignores a_in. For F_command: sliding in configuration 1 (a1) and 2 (a2), a stuck mass let go,
+# and friction_source = 0, which ignores it.
 FEEDTHROUGH_CASES = [
-    ({"excitation": 0, "a_in": 2.0}, 5, 3.0),
-    ({"excitation": 0, "a_in": 2.0, "configuration": 1}, 5, 3.0),
-    ({"excitation": 0, "a_in": 100.0}, 5, 120.0),
-    ({"excitation": 0, "a_in": 2.0}, 0, 100.0),
-    ({}, 5, 3.0),
+    ({"excitation": 0, "a_in": 2.0}, 5, "a_in", 3.0),
+    ({"excitation": 0, "a_in": 2.0, "configuration": 1}, 5, "a_in", 3.0),
+    ({"excitation": 0, "a_in": 100.0}, 5, "a_in", 120.0),
+    ({"excitation": 0, "a_in": 2.0}, 0, "a_in", 100.0),
+    ({}, 5, "a_in", 3.0),
+    ({"friction_source": 1, "F_command": 1.0, "configuration": 1}, 5, "F_command", 2.0),
+    ({"friction_source": 1, "F_command": 0.5}, 5, "F_command", 1.0),
+    ({"friction_source": 1, "F_command": 3.0, "excitation": 0, "a_in": 2.0}, 5, "F_command", 0.01),
+    ({"F_command": 1.0}, 5, "F_command", 2.0),
 ]
 
 
@@ -212,7 +220,7 @@ def feedthrough(fmu):
                     initial_changes.setdefault(n, set()).add(v.name)
 
     output_changes = []
-    for sets, steps, a_new in FEEDTHROUGH_CASES:
+    for sets, steps, name, new in FEEDTHROUGH_CASES:
         s = Slave(fmu, md, unzipdir)
         for k, x in sets.items():
             s.set(k, x)
@@ -221,8 +229,9 @@ def feedthrough(fmu):
         for _ in range(steps):
             s.step(0.01)
         before = s.get(outputs)
-        s.set("a_in", a_new)
-        output_changes.append({"case": sets, "steps": steps, "changed": changed(before, s.get(outputs), outputs)})
+        s.set(name, new)
+        output_changes.append({"case": sets, "steps": steps, "input": name,
+                               "changed": changed(before, s.get(outputs), outputs)})
         s.free()
 
     def declared(unknown_list):

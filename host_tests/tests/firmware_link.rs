@@ -296,3 +296,44 @@ fn the_m4f_backend_names_what_its_f32_core_refuses() {
     let traj = Qemu::new(Build::M7).run(&sc).unwrap();
     assert!(traj.rows.iter().all(|r| r.iter().all(|v| v.is_finite())));
 }
+
+/// Issue 21's stiff set sent to the device itself (the host's pre-check bypassed): each build
+/// refuses its Run at once, the m4f's f32 core as too fast for f32 (detail 8), the m7's as
+/// more work per step than its limit (detail 10: the set took 2.49e9 instructions in one step
+/// before), and the device answers on and runs a valid set.
+#[test]
+fn the_device_refuses_a_costly_set_at_once_and_answers_on() {
+    for (build, detail) in [(Build::M4F, 8), (Build::M7, 10)] {
+        let mut s = Session::start(build).unwrap();
+        let mut p = Params::default();
+        for (name, value) in [
+            ("configuration", 1.0),
+            ("m1", 1e-9),
+            ("k1", 1e12),
+            ("pulse_duration", 1.0),
+        ] {
+            p.set(name, value).unwrap();
+        }
+        s.configure(&p).unwrap();
+        let mut run = pulse_run(10);
+        run.h = 1e-3;
+        let sent = std::time::Instant::now();
+        let e = errors_for(&mut s, &frame(&Request::Run(run)));
+        let waited = sent.elapsed();
+        assert_eq!(e.len(), 1, "{}: {e:?}", build.name);
+        assert_eq!(
+            (e[0].code, e[0].param.as_str(), e[0].detail),
+            (ErrorCode::BadRun, "h", detail),
+            "{}",
+            build.name
+        );
+        // Under QEMU with -icount a refusal after the exponentials would take seconds; the
+        // work check comes before them (generous: a loaded CI machine).
+        assert!(
+            waited < Duration::from_secs(2),
+            "{}: refused after {waited:?}",
+            build.name
+        );
+        valid_run_succeeds(&mut s);
+    }
+}

@@ -270,8 +270,9 @@ fn every_misuse_is_an_error_with_a_log_line() {
         assert_eq!(i.set("k1", 1.0), OK);
         assert_eq!(i.set("k2", 2.5), OK);
         assert_eq!(f.fmi2ExitInitializationMode(i.c), OK);
-        // After initialization: fixed parameters refused, F tunable.
-        i.expect_error(i.set("m1", 2.0), "fixed");
+        // After initialization: fixed parameters refused, the physical ones tunable.
+        i.expect_error(i.set("pulse_amplitude", 2.0), "fixed");
+        assert_eq!(i.set("m1", 1.0), OK);
         assert_eq!(i.set("F", 2.0), OK);
         i.expect_error(i.set("F", -1.0), "F");
         // Steps: non-positive, NaN, wrong communication point, past the stop time.
@@ -417,6 +418,27 @@ fn dostep_is_exact_for_any_step() {
     }
 }
 
+/// Regression (fmu_state fuzzer, F2 in fuzz/README.md): a doStep may take the core's 1e7
+/// internal steps per call and no more, so the longest call is bounded (about 0.7 s); a
+/// step beyond that is refused at once, with the bound in the message, never worked through.
+#[test]
+fn a_step_beyond_the_per_call_bound_is_refused_at_once() {
+    let i = Inst::new("huge_step", None);
+    i.init();
+    // The first step sets the nominal step the internal ones divide: 0.01 s.
+    assert_eq!(i.step(0.0, 0.01), OK);
+    for dt in [1e6, 1e300, f64::MAX] {
+        let t = std::time::Instant::now();
+        i.expect_error(i.step(0.01, dt), "internal steps");
+        assert!(
+            t.elapsed().as_millis() < 100,
+            "refusing dt = {dt} took {:?}",
+            t.elapsed()
+        );
+    }
+    assert_eq!(i.step(0.01, 0.01), OK, "the instance steps on after the refusals");
+}
+
 impl fmu_common::harness::Instance for Inst {
     fn create(name: &str, _early_return: bool) -> Self {
         Inst::new(name, None)
@@ -451,6 +473,11 @@ impl fmu_common::harness::Instance for Inst {
 #[test]
 fn hundred_instances_and_eight_threads() {
     fmu_common::harness::hundred_instances_and_eight_threads::<Inst>();
+}
+
+#[test]
+fn costly_steps_are_refused_naming_the_work() {
+    fmu_common::harness::costly_steps_are_refused_naming_the_work::<Inst>();
 }
 
 #[test]

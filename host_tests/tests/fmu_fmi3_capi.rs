@@ -417,8 +417,9 @@ fn every_misuse_is_an_error_with_a_log_message() {
         assert_eq!(i.set("k1", 1.0), OK);
         assert_eq!(i.set("k2", 2.5), OK);
         assert_eq!(f.fmi3ExitInitializationMode(i.c), OK);
-        // After initialization: fixed parameters refused, F tunable.
-        i.expect_error(i.set("m1", 2.0), "fixed");
+        // After initialization: fixed parameters refused, the physical ones tunable.
+        i.expect_error(i.set("pulse_amplitude", 2.0), "fixed");
+        assert_eq!(i.set("m1", 1.0), OK);
         i.expect_error(
             f.fmi3SetBoolean(i.c, &vr("early_return_at_events"), 1, &false, 1),
             "fixed",
@@ -742,6 +743,11 @@ impl harness::Instance for Inst {
 #[test]
 fn hundred_instances_and_eight_threads() {
     harness::hundred_instances_and_eight_threads::<Inst>();
+}
+
+#[test]
+fn costly_steps_are_refused_naming_the_work() {
+    harness::costly_steps_are_refused_naming_the_work::<Inst>();
 }
 
 /// The category reaches the importer's instanceEnvironment as the message's category too.

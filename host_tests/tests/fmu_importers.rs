@@ -26,18 +26,24 @@ struct Job {
     input: Option<(Vec<f64>, bool)>,
     /// FMI 3.0: ask for early return at stick-slip transitions.
     early: bool,
+    /// The input F_command at the communication points (with friction_source = 1).
+    command: Option<Vec<f64>>,
 }
 
 fn job_json(j: &Job) -> String {
     let sets: Vec<String> = j.sets.iter().map(|(k, v)| format!("\"{k}\": {v:?}")).collect();
-    let input = match &j.input {
-        None => "null".to_string(),
-        Some((a, _)) => {
-            let t = grid(j.stop, j.h);
-            let ts: Vec<String> = t.iter().map(|x| format!("{x:?}")).collect();
-            let xs: Vec<String> = a.iter().map(|x| format!("{x:?}")).collect();
-            format!("{{\"time\": [{}], \"a_in\": [{}]}}", ts.join(","), xs.join(","))
-        }
+    let list = |xs: &[f64]| xs.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(",");
+    let signals: Vec<String> = [
+        ("a_in", j.input.as_ref().map(|i| &i.0)),
+        ("F_command", j.command.as_ref()),
+    ]
+    .into_iter()
+    .filter_map(|(name, xs)| xs.map(|xs| format!("\"{name}\": [{}]", list(xs))))
+    .collect();
+    let input = if signals.is_empty() {
+        "null".to_string()
+    } else {
+        format!("{{\"time\": [{}], {}}}", list(&grid(j.stop, j.h)), signals.join(", "))
     };
     format!(
         "{{\"id\": \"{}\", \"start_values\": {{{}}}, \"stop_time\": {:?}, \"output_interval\": {:?}, \"input\": {input}, \"derivatives\": {}, \"early_return\": {}}}",
@@ -105,6 +111,7 @@ fn jobs() -> Vec<Job> {
         h: 0.01,
         input: None,
         early: false,
+        command: None,
     }];
     for c in host_tests::cases() {
         let p = c.params();
@@ -116,6 +123,7 @@ fn jobs() -> Vec<Job> {
             h: c.output_interval,
             input: None,
             early: false,
+            command: None,
         });
     }
     // The same pulse's acceleration as an input signal, held and ramped.
@@ -137,6 +145,7 @@ fn jobs() -> Vec<Job> {
             h,
             input: Some((a.clone(), ramp)),
             early: false,
+            command: None,
         });
     }
     jobs
@@ -185,6 +194,50 @@ fn fmpy_validates_and_matches_native() {
     );
 }
 
+/// Semi-active friction as an importer drives it: fmpy's input signal on `F_command` (with
+/// `friction_source` = 1) in both FMUs, against the core's `set_friction` at the same
+/// communication points. The command switches between sticking and sliding levels.
+#[test]
+fn fmpy_drives_the_friction_command_like_the_core() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = Params::default();
+    let (stop, h) = (8.0, 0.01);
+    let times = grid(stop, h);
+    let command: Vec<f64> = times
+        .iter()
+        .map(|t| [3.1, 0.4, 6.0, 1.5][(t / 2.0) as usize % 4])
+        .collect();
+    let job = Job {
+        id: "semi_active".into(),
+        params: p,
+        sets: vec![("friction_source", 1.0)],
+        stop,
+        h,
+        input: None,
+        early: false,
+        command: Some(command.clone()),
+    };
+    let mut sim = isolator_core::Simulator::<f64>::new(&Params { F: command[0], ..p }, h).unwrap();
+    // fmpy sets the input at each communication point before the step from it, and records the
+    // outputs after the step, before the next point's input.
+    let row = |sim: &isolator_core::Simulator<f64>, t: f64| [&[t][..], &sim.outputs().to_array()].concat();
+    let mut want = vec![row(&sim, 0.0)];
+    for k in 1..times.len() {
+        sim.set_friction(command[k - 1]).unwrap();
+        sim.advance(times[k] - times[k - 1], 0.0, 0.0).unwrap();
+        want.push(row(&sim, times[k]));
+    }
+    assert!(sim.outputs().events >= 4, "the command makes it stick and slide");
+    for mode in ["fmpy", "fmpy3"] {
+        let fmu = if mode == "fmpy" { fmu() } else { fmu3() };
+        run_importer_on(mode, &fmu, std::slice::from_ref(&job), dir.path());
+        let got = read_csv(&dir.path().join(format!("{mode}_semi_active.csv")));
+        let d = max_rel_diff(&got, &want);
+        eprintln!("{mode} semi_active: {} rows, max rel diff vs native {d:.2e}", got.len());
+        assert!(d <= TOL, "{mode}: {d:e}");
+    }
+}
+
 #[test]
 fn libcosim_and_ecos_agree_with_fmpy_and_native() {
     let dir = tempfile::tempdir().unwrap();
@@ -207,6 +260,7 @@ fn libcosim_and_ecos_agree_with_fmpy_and_native() {
             h: 0.01,
             input: None,
             early: false,
+            command: None,
         });
     }
     run_importer("fmpy", &jobs, dir.path());
@@ -261,7 +315,10 @@ fn fmi_rs_parses_and_steps_the_fmu() {
     inst.setup_experiment(None, 0.0, Some(10.0)).unwrap();
     inst.enter_initialization_mode().unwrap();
     inst.exit_initialization_mode().unwrap();
-    let vrs: Vec<u32> = (17..32).collect();
+    let vrs: Vec<u32> = isolator_core::OUTPUTS
+        .iter()
+        .map(|o| friction_isolator::variables::by_name(o.name).unwrap().vr)
+        .collect();
     let mut rows = vec![];
     let mut v = vec![0.0; vrs.len()];
     inst.get_real(&vrs, &mut v).unwrap();
@@ -342,6 +399,7 @@ fn fmpy_validates_and_runs_the_fmi3_fmu_like_fmi2_and_native_with_and_without_ea
             h: c.output_interval,
             input: None,
             early: true,
+            command: None,
         });
     }
     run_importer_on("fmpy3", &fmu3(), &all, dir.path());
@@ -427,6 +485,7 @@ fn ecos_runs_the_fmi3_fmu() {
             h: 0.01,
             input: None,
             early: false,
+            command: None,
         });
     }
     run_importer_on("ecos", &fmu3(), &jobs, dir.path());

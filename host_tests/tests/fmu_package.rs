@@ -8,7 +8,7 @@
 mod fmu_common;
 
 use fmu_common::*;
-use friction_isolator::model_description::a_in_feedthrough;
+use friction_isolator::model_description::feedthrough;
 use isolator_core::{Params, Simulator};
 use serde_json::Value;
 use std::collections::BTreeSet;
@@ -164,32 +164,33 @@ fn declared_dependencies_are_what_a_change_of_a_known_changes() {
         let name = fmu.display();
         let out = script("feedthrough", &fmu, &[]);
         // Outputs: the declaration is the crate's, with its dependenciesKind.
-        let declared: BTreeSet<String> = out["outputs"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|o| o.as_str().unwrap())
-            .filter(|o| {
-                let deps = strings(&out["declared_outputs"][o]);
-                let kind = &out["declared_output_kinds"][o];
-                match a_in_feedthrough(o) {
-                    Some(k) => assert!(deps == BTreeSet::from(["a_in".into()]) && kind[0] == k, "{name}: {o}"),
-                    None => assert!(deps.is_empty() && kind.is_null(), "{name}: {o}"),
-                }
-                !deps.is_empty()
-            })
-            .map(str::to_string)
-            .collect();
-        // Changing a_in at a communication point changes only declared outputs, and every
-        // declared one in some case: the declaration is complete and tight.
+        let mut declared: BTreeSet<(String, String)> = BTreeSet::new();
+        for o in out["outputs"].as_array().unwrap().iter().map(|o| o.as_str().unwrap()) {
+            let inputs = feedthrough(o);
+            let expected: BTreeSet<String> = inputs.iter().map(|(i, _)| i.to_string()).collect();
+            assert_eq!(strings(&out["declared_outputs"][o]), expected, "{name}: {o}");
+            let kinds = &out["declared_output_kinds"][o];
+            if inputs.is_empty() {
+                assert!(kinds.is_null(), "{name}: {o}");
+            }
+            for (k, (input, kind)) in inputs.iter().enumerate() {
+                // fmpy lists the dependencies and their kinds in the file's order.
+                assert_eq!(kinds[k], *kind, "{name}: {o} on {input}");
+                declared.insert((o.to_string(), input.to_string()));
+            }
+        }
+        // Changing an input at a communication point changes only outputs declared to depend
+        // on it, and each declared dependency in some case: the declaration is complete and tight.
         let mut seen = BTreeSet::new();
         for case in out["output_changes"].as_array().unwrap() {
-            let changed = strings(&case["changed"]);
-            assert!(
-                changed.is_subset(&declared),
-                "{name}: {case} changed undeclared outputs"
-            );
-            seen.extend(changed);
+            let input = case["input"].as_str().unwrap().to_string();
+            for o in strings(&case["changed"]) {
+                assert!(
+                    declared.contains(&(o.clone(), input.clone())),
+                    "{name}: {case} changed `{o}`, not declared to depend on {input}"
+                );
+                seen.insert((o, input.clone()));
+            }
         }
         assert_eq!(seen, declared, "{name}: declared feedthrough never seen");
         // Initial unknowns: whatever a known changes in initialization mode is declared.

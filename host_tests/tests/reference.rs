@@ -24,7 +24,7 @@ fn max_error<T: Real>(case: &Case, n: usize) -> (f64, Simulator<T>) {
         }
         while (k as f64) < (t / h - 1e-6).round() {
             for _ in 0..sim_every {
-                sim.step();
+                sim.step().unwrap();
             }
             k += sim_every;
         }

@@ -389,7 +389,7 @@ pub fn report() -> Result<()> {
 }
 
 /// The checks of `cargo xtask test`: format and clippy of the firmware crates, the build,
-/// flash/RAM/stack budgets, the panic-site and step-cost ratchets.
+/// flash/RAM/stack budgets, the flash, panic-site, stack and step-cost ratchets.
 pub fn check() -> Result<()> {
     // rustfmt on the crate roots (it follows their modules); `cargo fmt --all` here would also
     // reach the core through the path dependency.
@@ -437,6 +437,15 @@ pub fn check() -> Result<()> {
         );
         if flash > FLASH_BUDGET {
             problems.push(format!("{name}: flash {flash} B > {FLASH_BUDGET} B"));
+        }
+        // The budget is 48 KiB; the ratchet makes every growth a decision (the m4f's margin is
+        // a few hundred bytes, see firmware/ratchet.txt).
+        let flash_allowed = ratchet(&format!("flash.{name}"))?;
+        if flash > flash_allowed {
+            problems.push(format!(
+                "{name}: flash {flash} B > the ratchet {flash_allowed} B (firmware/ratchet.txt): make it smaller, \
+                 or raise the ratchet with the reason"
+            ));
         }
         if ram > RAM_BUDGET {
             problems.push(format!("{name}: static RAM {ram} B > {RAM_BUDGET} B"));

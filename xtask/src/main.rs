@@ -6,7 +6,9 @@
 
 mod firmware;
 mod fmu;
+mod fuzz;
 mod readme;
+mod sanitize;
 mod setup;
 
 use anyhow::{bail, Context, Result};
@@ -63,11 +65,35 @@ impl Checks {
         match f() {
             Ok(()) => self.passed.push((name.into(), t.elapsed().as_secs_f64())),
             Err(e) => {
-                eprintln!("FAILED {name}: {e:#}");
-                self.failed.push((name.into(), format!("{e:#}")))
+                let e = format!("{e:#} [{}]", resources());
+                eprintln!("FAILED {name}: {e}");
+                self.failed.push((name.into(), e))
             }
         }
     }
+}
+
+/// Free disk under the target directory and available memory, read when a check fails: a
+/// compiler that fails without a message of its own on a full disk (CI's fuzz build once did)
+/// then tells why.
+fn resources() -> String {
+    let disk = Command::new("df")
+        .args(["-Pk"])
+        .arg(target_dir().ancestors().find(|p| p.exists()).unwrap_or(Path::new("/")))
+        .output()
+        .ok()
+        .and_then(|o| {
+            let text = String::from_utf8_lossy(&o.stdout).into_owned();
+            let free_kib: f64 = text.lines().nth(1)?.split_whitespace().nth(3)?.parse().ok()?;
+            Some(free_kib / 1048576.0)
+        });
+    let memory = std::fs::read_to_string("/proc/meminfo").ok().and_then(|m| {
+        let line = m.lines().find(|l| l.starts_with("MemAvailable:"))?;
+        let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+        Some(kib / 1048576.0)
+    });
+    let gib = |v: Option<f64>| v.map_or("unknown".into(), |v| format!("{v:.1} GiB"));
+    format!("disk free {}, memory available {}", gib(disk), gib(memory))
 }
 
 fn test() -> Result<()> {
@@ -138,8 +164,19 @@ fn test() -> Result<()> {
         fmu::memcheck,
     );
     c.run(
+        "FMU: C-API tests under ASan and LeakSanitizer, 8 threads under TSan, soak of 20 000 cycles",
+        sanitize::check,
+    );
+    c.run(
         "FMU platforms: exports, strip, glibc baseline; importers on Linux, Wine and qemu-aarch64",
         fmu::platforms::tests,
+    );
+    c.run(
+        &format!(
+            "fuzz: every target for {} s from its committed corpus",
+            fuzz::CI_SECONDS
+        ),
+        fuzz::check,
     );
     eprintln!("\n=== summary");
     for (n, s) in &c.passed {
@@ -238,10 +275,14 @@ fn main() -> std::process::ExitCode {
         Some("readme") => readme::check(),
         Some("firmware") => setup::system().and_then(|()| firmware::report()),
         Some("fmu") => setup::system().and_then(|()| fmu::main(&args[1..])),
+        Some("fuzz") => setup::system().and_then(|()| fuzz::main(&args[1..])),
+        Some("sanitize") => setup::system().and_then(|()| sanitize::main(&args[1..])),
         _ => {
-            eprintln!("usage: cargo xtask <demo|test|fmu|firmware|setup|readme>");
+            eprintln!("usage: cargo xtask <demo|test|fmu|fuzz|sanitize|firmware|setup|readme>");
             eprintln!("  fmu    build target/fmu/FrictionIsolator.fmu and its cross-check files");
             eprintln!("         (`fmu test`, `fmu memcheck`, `fmu platforms`, `fmu demo`: only the FMU's checks of `test`/`demo`)");
+            eprintln!("  fuzz   [--seconds N | --runs N] [TARGET ...]: the fuzz targets from their committed corpora");
+            eprintln!("  sanitize  the FMU under ASan and TSan, and a soak (`sanitize asan|tsan|soak [CYCLES]`)");
             eprintln!("  demo   the paper's headline cases, printed beside the published values");
             eprintln!("  test   format, clippy, every test, the no_std thumbv7em build");
             eprintln!("  setup  install Debian packages, the rustup targets and the Python venv");
@@ -285,5 +326,12 @@ mod tests {
              build such crates from xtask after `setup`, never as xtask's dependencies"
         );
         assert!(tree.lines().count() > 10, "cargo tree printed too little:\n{tree}");
+    }
+
+    #[test]
+    fn a_failure_reports_free_disk_and_memory() {
+        let r = super::resources();
+        assert!(r.starts_with("disk free ") && r.ends_with(" GiB"), "{r}");
+        assert!(!r.contains("unknown"), "{r}");
     }
 }

@@ -1,4 +1,5 @@
-//! `cargo xtask test`'s README check: every command in the README's `sh` blocks runs as written.
+//! `cargo xtask test`'s README check: every command in the README's `sh` blocks runs as written,
+//! and then every `python` block, with the project's venv, in the repository root.
 //!
 //! `cargo …` lines run in the repository root, where the README says to run them; the others
 //! (`isolator …`) in a scratch folder, with the `isolator` that the README's own
@@ -19,22 +20,38 @@ const NOT_RUN: [(&str, &str); 2] = [
 
 /// The commands of the README's ```sh blocks, in order, without their trailing comments.
 pub fn commands(readme: &str) -> Vec<String> {
-    let mut in_sh = false;
-    let mut out = vec![];
+    blocks(readme, "sh")
+        .iter()
+        .flat_map(|block| block.lines())
+        .map(str::trim)
+        .filter(|line| !(line.is_empty() || line.starts_with('#')))
+        .map(|line| match line.find(" #") {
+            Some(i) => line[..i].trim_end().to_string(),
+            None => line.to_string(),
+        })
+        .collect()
+}
+
+/// The README's ```python blocks, each as one program.
+pub fn python_blocks(readme: &str) -> Vec<String> {
+    blocks(readme, "python")
+}
+
+/// The bodies of the README's ````lang` blocks, in order (any fence ends a block).
+fn blocks(readme: &str, lang: &str) -> Vec<String> {
+    let opening = format!("```{lang}");
+    let (mut block, mut out) = (None::<String>, vec![]);
     for line in readme.lines() {
         let trimmed = line.trim();
-        if trimmed.starts_with("```") {
-            in_sh = !in_sh && trimmed == "```sh";
-            continue;
+        match (&mut block, trimmed.starts_with("```")) {
+            (None, true) if trimmed == opening => block = Some(String::new()),
+            (Some(_), true) => out.extend(block.take()),
+            (Some(body), false) => {
+                body.push_str(line);
+                body.push('\n');
+            }
+            _ => {}
         }
-        if !in_sh || trimmed.is_empty() || trimmed.starts_with('#') {
-            continue;
-        }
-        let command = match trimmed.find(" #") {
-            Some(i) => trimmed[..i].trim_end(),
-            None => trimmed,
-        };
-        out.push(command.to_string());
     }
     out
 }
@@ -82,6 +99,27 @@ pub fn check() -> Result<()> {
             );
         }
     }
+    let python = setup::venv()?;
+    for code in python_blocks(&readme) {
+        let t = Instant::now();
+        let out = Command::new(&python)
+            .args(["-c", &code])
+            .current_dir(project_root())
+            .output()
+            .context("cannot start the venv's python")?;
+        let first = code
+            .lines()
+            .find(|l| !(l.trim().is_empty() || l.starts_with("import") || l.starts_with("from")))
+            .unwrap_or("");
+        eprintln!("README: python block `{first}` … ({:.1} s)", t.elapsed().as_secs_f64());
+        if !out.status.success() {
+            bail!(
+                "README python block failed ({}):\n{code}\n{}",
+                out.status,
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+    }
     Ok(())
 }
 
@@ -97,6 +135,12 @@ mod tests {
             commands(md),
             ["cargo xtask demo", "isolator params", "isolator sweep --csv a.csv"]
         );
+    }
+
+    #[test]
+    fn python_blocks_are_whole_programs() {
+        let md = "```sh\nisolator params\n```\n```python\nimport numpy\nprint(1)\n```\n```text\nno\n```\n";
+        assert_eq!(python_blocks(md), ["import numpy\nprint(1)\n"]);
     }
 
     #[test]

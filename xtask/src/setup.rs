@@ -88,6 +88,33 @@ pub fn rust_targets() -> Result<()> {
     Ok(())
 }
 
+/// The nightly toolchain with rust-src, for the sanitizer builds (`crate::sanitize`):
+/// `-Zsanitizer` needs nightly, and ThreadSanitizer's `-Zbuild-std` the standard library's source.
+pub fn nightly() -> Result<()> {
+    let toolchain = crate::sanitize::NIGHTLY;
+    let installed = Command::new("rustup")
+        .args(["component", "list", "--installed", "--toolchain", toolchain])
+        .output()
+        .context("rustup not found: install it from your distribution or rustup's installer, then rerun")?;
+    if installed.status.success()
+        && String::from_utf8_lossy(&installed.stdout)
+            .lines()
+            .any(|l| l.starts_with("rust-src"))
+    {
+        return Ok(());
+    }
+    run(Command::new("rustup").args([
+        "toolchain",
+        "install",
+        toolchain,
+        "--profile",
+        "minimal",
+        "--component",
+        "rust-src",
+    ]))
+    .with_context(|| format!("run: rustup toolchain install {toolchain} --profile minimal --component rust-src"))
+}
+
 /// Python of the project's venv under target/venv, created and filled from
 /// xtask/requirements.txt when missing or out of date.
 pub fn venv() -> Result<PathBuf> {
@@ -167,6 +194,7 @@ pub fn system() -> Result<()> {
 /// Everything at once (`cargo xtask setup`, and first in `demo` and `test`).
 pub fn all() -> Result<()> {
     system()?;
+    nightly()?;
     venv()?;
     Ok(())
 }

@@ -88,6 +88,40 @@ pub fn debug_logging_is_per_category<I: Instance>() -> Vec<String> {
     log
 }
 
+/// Issue 21's stiff set on the friction mass (m2 = 1e-9 kg, k2 = 1e12 N/m: ρ ≈ 3.2e10 1/s; the
+/// single-DOF configuration is an integer, which [`Instance::set`] does not set) initializes,
+/// then its first step is
+/// refused at once naming the step, the parameters and the work, and so is a later step too
+/// long for the work limit of a cheap set; the instance answers on after each.
+pub fn costly_steps_are_refused_naming_the_work<I: Instance>() {
+    let i = I::create("stiff", false);
+    i.enter_initialization();
+    for (name, value) in [("m2", 1e-9), ("k2", 1e12), ("pulse_duration", 1.0)] {
+        assert!(i.set(name, value), "set {name}");
+    }
+    i.exit_initialization();
+    assert!(!i.step(0.0, 0.1), "a step of 6.3e9 internal steps accepted");
+    let log = i.take_log().join("\n");
+    for part in [
+        "communicationStepSize = 0.1 s",
+        "too much work",
+        "k1, k2, m1 and m2",
+        "e9 internal steps",
+    ] {
+        assert!(log.contains(part), "`{part}` not in the log: {log}");
+    }
+    // A step the limit allows is taken.
+    assert!(i.step(0.0, 1e-5), "{:?}", i.take_log());
+
+    let i = initialized::<I>("long", false, 1.0);
+    assert!(i.step(0.0, 0.01));
+    // 1e9 s at the default set's internal step of about 0.05 s: 2e10 units > 1e7.
+    assert!(!i.step(0.01, 1e9), "a step of 1e9 s accepted");
+    let log = i.take_log().join("\n");
+    assert!(log.contains("work limit") && log.contains("internal steps"), "{log}");
+    assert!(i.step(0.01, 0.01), "the instance steps on after the refusal");
+}
+
 /// The FMU at `fmu` holds `generated` as its modelDescription.xml, with `identity` (the
 /// guid or instantiationToken attribute) in it, and the `files`.
 pub fn packaged_model_description_is(fmu: &Path, generated: &str, identity: &str, files: &[&str]) {

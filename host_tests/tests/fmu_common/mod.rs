@@ -113,7 +113,7 @@ pub fn grid(stop: f64, h: f64) -> Vec<f64> {
     t
 }
 
-/// Native rows (time + 15 outputs) at `times`; `input(t0, t1)` gives a_in at the ends of a step.
+/// Native rows (time + 16 outputs) at `times`; `input(t0, t1)` gives a_in at the ends of a step.
 pub fn native(p: &Params, times: &[f64], input: impl Fn(f64, f64) -> (f64, f64)) -> Vec<Vec<f64>> {
     let mut sim = Simulator::<f64>::new(p, times[1] - times[0]).unwrap();
     if p.excitation == isolator_core::Excitation::External {

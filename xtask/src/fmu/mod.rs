@@ -155,15 +155,10 @@ pub fn tests() -> Result<()> {
         .env(Fmi::V3.env_var(), fmu3_path()))
 }
 
-/// valgrind memcheck of full instantiate-simulate-free cycles through the packaged binaries
-/// (FMI 2.0 and FMI 3.0).
-pub fn memcheck() -> Result<()> {
+/// The Linux x86-64 binaries inside the FMI 2.0 and FMI 3.0 FMUs (built first), extracted for
+/// the programs that load them directly (memcheck, the soak).
+pub fn linux_binaries() -> Result<(PathBuf, PathBuf)> {
     let fmu = build()?;
-    if Command::new("valgrind").arg("--version").output().is_err() {
-        bail!("valgrind not found; run: cargo xtask setup (or apt-get install -y valgrind)");
-    }
-    run(cargo().args(["build", "--release", "-p", "isolator-fmu", "--example", "memcheck"]))?;
-    let exe = target_dir().join("release/examples/memcheck");
     // The binary inside the FMU, not the build's copy.
     let so = out_dir().join("memcheck/friction_isolator.so");
     std::fs::create_dir_all(so.parent().unwrap())?;
@@ -174,6 +169,18 @@ pub fn memcheck() -> Result<()> {
         let mut entry = archive.by_name(&format!("binaries/{platform}/{}.so", md::MODEL_IDENTIFIER))?;
         std::io::copy(&mut entry, &mut std::fs::File::create(so)?)?;
     }
+    Ok((so, so3))
+}
+
+/// valgrind memcheck of full instantiate-simulate-free cycles through the packaged binaries
+/// (FMI 2.0 and FMI 3.0).
+pub fn memcheck() -> Result<()> {
+    let (so, so3) = linux_binaries()?;
+    if Command::new("valgrind").arg("--version").output().is_err() {
+        bail!("valgrind not found; run: cargo xtask setup (or apt-get install -y valgrind)");
+    }
+    run(cargo().args(["build", "--release", "-p", "isolator-fmu", "--example", "memcheck"]))?;
+    let exe = target_dir().join("release/examples/memcheck");
     let out = Command::new("valgrind")
         .args([
             "--tool=memcheck",
