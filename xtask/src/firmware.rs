@@ -98,6 +98,25 @@ fn tool(candidates: &[&str]) -> Result<String> {
     )
 }
 
+/// A build's rustflags (beyond firmware/.cargo/config.toml's), with the checkout's and cargo's
+/// home paths remapped: panic locations carry source paths into flash, so without this the
+/// same commit's ELF is larger in a longer checkout path (CI's m7 measured 64 B more than
+/// here, over its flash ratchet).
+fn rustflags(b: Build) -> Vec<String> {
+    let mut flags: Vec<String> = b.rustflags.iter().map(|f| f.to_string()).collect();
+    let mut remap = |from: PathBuf, to: &str| {
+        flags.push(format!("--remap-path-prefix={}={to}", from.display()));
+    };
+    remap(project_root(), "/isolator");
+    let cargo_home = std::env::var_os("CARGO_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cargo")));
+    if let Some(home) = cargo_home {
+        remap(home, "/cargo");
+    }
+    flags
+}
+
 /// Builds both ELFs (firmware and on-target tests) and copies them to [`out_dir`].
 pub fn build() -> Result<()> {
     let out = out_dir();
@@ -112,11 +131,9 @@ pub fn build() -> Result<()> {
             .env_remove("RUSTFLAGS")
             .env_remove("CARGO_ENCODED_RUSTFLAGS")
             .env_remove("CARGO_TARGET_DIR");
-        if !b.rustflags.is_empty() {
-            let list: Vec<String> = b.rustflags.iter().map(|f| format!("\"{f}\"")).collect();
-            cmd.arg("--config")
-                .arg(format!("target.thumbv7em-none-eabihf.rustflags=[{}]", list.join(",")));
-        }
+        let list: Vec<String> = rustflags(b).iter().map(|f| format!("{f:?}")).collect();
+        cmd.arg("--config")
+            .arg(format!("target.thumbv7em-none-eabihf.rustflags=[{}]", list.join(",")));
         run(&mut cmd)?;
         let bin = tdir.join("thumbv7em-none-eabihf/release");
         for (from, to) in [
