@@ -53,7 +53,7 @@ pub use params::{
     PARAMETERS,
 };
 pub use scalar::{Real, MAX_TAYLOR_TERMS};
-pub use stepper::{Advance, Event, Simulator, State, StepError, MAX_EVENTS_PER_STEP, MAX_TIME};
+pub use stepper::{continuous, Advance, Event, Simulator, State, StepError, MAX_EVENTS_PER_STEP, MAX_TIME};
 #[cfg(feature = "sweep")]
 pub use sweep::SweepStepper;
 pub use system::Mode;

@@ -18,6 +18,7 @@
 //! and the outputs' accelerations; `smooth` steps the smoothed friction laws; `tables` holds
 //! what all of them precompute.
 
+pub mod continuous;
 mod kinematics;
 mod peaks;
 pub(crate) mod screen;

@@ -1,0 +1,179 @@
+//! Model Exchange: an importer's solver integrates the continuous states; the simulator gives
+//! their rates in the current mode, the event indicator and the time event at the pulse end,
+//! and at an event takes the stick–slip decision with the same code as its own steps
+//! (`mode_at_rest`, `reconsider_stick`, `end_pulse`), so that both take the same decisions.
+//!
+//! Call order, as FMI's: [`Simulator::set_time`], [`Simulator::set_base_acceleration`] (external
+//! input), [`Simulator::set_continuous_states`], then any of [`Simulator::derivatives`],
+//! [`Simulator::event_indicators`], [`Simulator::outputs`]; at an accepted point
+//! [`Simulator::completed_integrator_step`]; at an event (the indicator changed sign, or the time
+//! reached [`Simulator::next_time_event`]) [`Simulator::update_at_event`].
+
+use super::{Event, Simulator, StepError};
+use crate::params::{FrictionLaw, MAX_MAGNITUDE};
+use crate::scalar::Real;
+use crate::system::{dot, Mode, HC, HS, V1, V2, Z1, Z2};
+
+/// The continuous states, in order: (name, unit, description). The base's displacement and
+/// velocity integrate an external input (the pulse's are known functions of time, and the
+/// outputs use those); the friction work makes `dissipated_energy` exact.
+pub const CONTINUOUS_STATES: [(&str, &str, &str); 7] = [
+    ("z1", "m", "displacement of mass 1 relative to the base"),
+    (
+        "z2",
+        "m",
+        "displacement of mass 2 relative to the base (0 in configuration 1)",
+    ),
+    ("w1", "m/s", "velocity of mass 1 relative to the base"),
+    (
+        "w2",
+        "m/s",
+        "velocity of mass 2 relative to the base (0 in configuration 1)",
+    ),
+    (
+        "base_x",
+        "m",
+        "base displacement integrated from the input a_in (excitation = 0)",
+    ),
+    (
+        "base_v",
+        "m/s",
+        "base velocity integrated from the input a_in (excitation = 0)",
+    ),
+    (
+        "friction_work",
+        "J",
+        "work done by friction since t = 0 (the output dissipated_energy)",
+    ),
+];
+
+/// Number of continuous states ([`CONTINUOUS_STATES`]).
+pub const STATE_COUNT: usize = CONTINUOUS_STATES.len();
+
+/// Number of event indicators: one, the slip velocity while sliding (in the direction of
+/// sliding) and the stick margin Fs − |f_req| while stuck; a constant 1 without modes.
+pub const EVENT_INDICATOR_COUNT: usize = 1;
+
+/// The positions of [`CONTINUOUS_STATES`] in the stepper's state vector (the base and the
+/// friction work live outside it).
+const RELATIVE: [usize; 4] = [Z1, Z2, V1, V2];
+
+impl<T: Real> Simulator<T> {
+    /// Sets the time (s since the start) the next rates and outputs are for. While the pulse
+    /// lasts its harmonic states follow: (cos Ωt, sin Ωt).
+    pub fn set_time(&mut self, t: T) -> Result<(), StepError> {
+        if !(t >= T::zero() && t <= T::of(super::MAX_TIME)) {
+            return Err(StepError::PastEnd);
+        }
+        (self.s.t, self.s.t_lost) = (t, T::zero());
+        if self.s.pulse_active {
+            let phase = self.system.omega * t;
+            (self.s.x[HC], self.s.x[HS]) = (phase.cos(), phase.sin());
+        }
+        Ok(())
+    }
+
+    /// The continuous states ([`CONTINUOUS_STATES`]): m, m/s and J.
+    pub fn continuous_states(&self) -> [T; STATE_COUNT] {
+        let x = &self.s.x;
+        [x[Z1], x[Z2], x[V1], x[V2], self.s.ub, self.s.vb, self.s.dissipated]
+    }
+
+    /// Sets the continuous states; each must be finite and within the parameters' range
+    /// ([`MAX_MAGNITUDE`]), else nothing changes. In configuration 1 the second mass's states
+    /// stay 0 whatever is given (their rates are 0 too).
+    pub fn set_continuous_states(&mut self, states: &[T; STATE_COUNT]) -> Result<(), StepError> {
+        let limit = T::of(MAX_MAGNITUDE);
+        if !states.iter().all(|v| v.is_finite() && v.abs() <= limit) {
+            return Err(StepError::BadState);
+        }
+        for (&i, &v) in RELATIVE.iter().zip(states) {
+            self.s.x[i] = v;
+        }
+        if !self.system.two_dof() {
+            (self.s.x[Z2], self.s.x[V2]) = (T::zero(), T::zero());
+        }
+        (self.s.ub, self.s.vb, self.s.dissipated) = (states[4], states[5], states[6]);
+        Ok(())
+    }
+
+    /// The states' time derivatives now, exact for the mode: x' = A_mode x (+ the smoothed
+    /// friction force over its mass); while stuck the friction DOF's rates are 0.
+    pub fn derivatives(&self) -> [T; STATE_COUNT] {
+        let (m, x) = (&self.system, &self.s.x);
+        let (_, vb, ab) = self.base();
+        let friction = self.friction_force();
+        let xv = crate::system::Vector::from(*x);
+        let mut d = [T::zero(); STATE_COUNT];
+        for (k, &i) in RELATIVE.iter().enumerate() {
+            d[k] = m.rate(self.s.mode, i, &xv);
+        }
+        if m.params.friction_law != FrictionLaw::Coulomb {
+            // The mode matrix holds no friction for the smoothed laws.
+            d[if m.fv == V1 { 2 } else { 3 }] += friction / m.fm;
+        }
+        (d[4], d[5]) = (vb, ab);
+        // Friction work rate: the force against the relative motion, −f·v ≥ 0.
+        d[6] = -friction * x[m.fv];
+        d
+    }
+
+    /// The event indicator: σ·v (m/s, the slip velocity in the direction of sliding) while
+    /// sliding, the margin Fs − |f_req| (N) while stuck; it falls through 0 at a transition.
+    /// 1 without stick–slip modes (the smoothed laws, F = 0: the importer's solver does it all).
+    pub fn event_indicators(&self) -> [T; EVENT_INDICATOR_COUNT] {
+        let (m, x) = (&self.system, &self.s.x);
+        [match self.s.mode {
+            Mode::SlipPos | Mode::SlipNeg => self.s.mode.sigma::<T>() * x[m.fv],
+            Mode::Stick => m.f_static - dot(&m.r_stick, x).abs(),
+            Mode::Free => T::one(),
+        }]
+    }
+
+    /// The next time event (s): the pulse end while the pulse lasts, else none.
+    pub fn next_time_event(&self) -> Option<T> {
+        self.s.pulse_active.then_some(self.system.tp)
+    }
+
+    /// At an event: ends the pulse if its time has come, stops a sliding mass whose slip
+    /// velocity has reached 0 (it then sticks or slides back, as the stepper decides), and
+    /// frees a stuck one whose needed force has reached Fs. Returns the transition, if any
+    /// (its `from` the mode before the event); the states may change (a stopped mass's slip
+    /// velocity is set to exactly 0), so read them again.
+    pub fn update_at_event(&mut self) -> Option<Event<T>> {
+        let (before, events) = (self.s.mode, self.s.events);
+        if self.s.pulse_active && self.ends_within(self.system.tp - self.s.t, T::zero()) {
+            self.s.t = self.system.tp;
+            self.end_pulse();
+        }
+        match before {
+            Mode::SlipPos | Mode::SlipNeg if self.event_indicators()[0] <= T::zero() => {
+                self.s.x[self.system.fv] = T::zero();
+                let to = self.mode_at_rest();
+                self.switch(self.s.mode, to, self.s.t);
+            }
+            Mode::Stick => {
+                self.reconsider_stick();
+            }
+            _ => {}
+        }
+        self.raise_peaks_now();
+        (self.s.events != events).then_some(Event {
+            time: self.s.t,
+            from: before,
+            to: self.s.mode,
+        })
+    }
+
+    /// At a point the importer's solver accepted: raises the running peaks to the point's
+    /// |x1|, |x2|, |x1 − x2| (under Model Exchange the peaks are those of the accepted points
+    /// and events).
+    pub fn completed_integrator_step(&mut self) {
+        self.raise_peaks_now();
+    }
+
+    fn raise_peaks_now(&mut self) {
+        let (x, (u, _, _)) = (self.s.x, self.base());
+        self.raise_peaks_at_end(x[Z1], x[Z2], u);
+    }
+}
