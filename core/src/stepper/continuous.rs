@@ -147,7 +147,9 @@ impl<T: Real> Simulator<T> {
             self.end_pulse();
         }
         match before {
-            Mode::SlipPos | Mode::SlipNeg if self.event_indicators()[0] <= T::zero() => {
+            // Not just after a switch: a mass that just broke loose (or slid back) has slip
+            // velocity 0 by construction until the solver has taken a step.
+            Mode::SlipPos | Mode::SlipNeg if !self.s.just_switched && self.event_indicators()[0] <= T::zero() => {
                 self.s.x[self.system.fv] = T::zero();
                 let to = self.mode_at_rest();
                 self.switch(self.s.mode, to, self.s.t);
@@ -165,10 +167,11 @@ impl<T: Real> Simulator<T> {
         })
     }
 
-    /// At a point the importer's solver accepted: raises the running peaks to the point's
-    /// |x1|, |x2|, |x1 − x2| (under Model Exchange the peaks are those of the accepted points
-    /// and events).
+    /// At a point the importer's solver accepted: the motion has gone on from the last switch,
+    /// and the running peaks take the point's |x1|, |x2|, |x1 − x2| (under Model Exchange the
+    /// peaks are those of the accepted points and events).
     pub fn completed_integrator_step(&mut self) {
+        self.s.just_switched = false;
         self.raise_peaks_now();
     }
 
