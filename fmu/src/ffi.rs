@@ -3,9 +3,12 @@
 //! arguments, FMU state snapshots, and the bodies of the functions that are the same in both
 //! versions. `fmi2/` and `fmi3/` only convert C arguments and map [`Status`] to their C type.
 
-use crate::instance::State::{Error, InitializationMode, Instantiated, StepComplete, Terminated};
+use crate::instance::State::{
+    ContinuousTimeMode, Error, EventMode, InitializationMode, Instantiated, StepComplete, Terminated,
+};
 use crate::instance::{
-    self, CallResult, Instance, Kind, Saved, Snapshot, State, States, Status, Version, INSTANCE_TAG, SNAPSHOT_TAG,
+    self, CallResult, Instance, Interface, Kind, Saved, Snapshot, State, States, Status, Version, INSTANCE_TAG,
+    SNAPSHOT_TAG,
 };
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -217,12 +220,52 @@ pub fn not_supported(why: &str) -> CallResult {
 }
 
 /// The states the value and FMU-state functions are allowed in (the same in FMI 2.0 and 3.0).
-pub const GET: States = States::of(&[InitializationMode, StepComplete, Terminated, Error]);
-pub const SET: States = States::of(&[Instantiated, InitializationMode, StepComplete]);
-pub const STATE_SET: States = States::of(&[Instantiated, InitializationMode, StepComplete, Terminated]);
+pub const GET: States = States::of(&[
+    InitializationMode,
+    StepComplete,
+    EventMode,
+    ContinuousTimeMode,
+    Terminated,
+    Error,
+]);
+pub const SET: States = States::of(&[
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    EventMode,
+    ContinuousTimeMode,
+]);
+pub const STATE_SET: States = States::of(&[
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    EventMode,
+    ContinuousTimeMode,
+    Terminated,
+]);
+/// Where a run may end (fmiXTerminate).
+pub const RUNNING: States = States::of(&[StepComplete, EventMode, ContinuousTimeMode]);
+/// Model Exchange: where the states, derivatives and indicators may be read, the time and the
+/// states set, and an event entered (as FMI 2.0 and 3.0 allow them).
+pub const ME_GET: States = States::of(&[InitializationMode, EventMode, ContinuousTimeMode, Terminated, Error]);
+pub const ME_TIME: States = States::of(&[EventMode, ContinuousTimeMode]);
+pub const ME_STATES: States = States::of(&[ContinuousTimeMode]);
+pub const ME_EVENT: States = States::of(&[EventMode, ContinuousTimeMode]);
 
 // ---------------------------------------------------------------------------------------------
 // Bodies shared by both versions (each export calls one of these through its `call`)
+
+/// Writes `v` to `*p`, refusing NULL.
+///
+/// # Safety
+/// `p` is NULL or writable.
+pub unsafe fn put<T>(p: *mut T, v: T, what: &str) -> CallResult {
+    if p.is_null() {
+        return instance::error(format!("{what} is NULL"));
+    }
+    unsafe { *p = v };
+    Ok(())
+}
 
 /// Checks the guid (FMI 2.0) / instantiationToken (FMI 3.0) an importer instantiates with.
 ///
@@ -244,8 +287,10 @@ pub unsafe fn check_token(token: *const c_char, version: Version) -> Result<(), 
 }
 
 /// A new instance, with all debug logging on if the importer asked for it at instantiation.
-pub fn new_instance(name: &str, log: instance::LogFn, version: Version, logging_on: bool) -> Box<Instance> {
-    let mut inst = Box::new(Instance::new(name.to_string(), log, version));
+pub fn new_instance(
+    name: &str, log: instance::LogFn, version: Version, interface: Interface, logging_on: bool,
+) -> Box<Instance> {
+    let mut inst = Box::new(Instance::new(name.to_string(), log, version, interface));
     if logging_on {
         let _ = inst.set_debug_logging(true, &[]);
     }

@@ -9,6 +9,9 @@ use isolator_core::{Excitation, Params, Simulator, StepError, TunableNames, Work
 use serde::{Deserialize, Serialize};
 use std::sync::OnceLock;
 
+mod exchange;
+pub use exchange::EventInfo;
+
 /// Status of a call, the FMI meaning.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Status {
@@ -87,12 +90,15 @@ pub fn error<T>(msg: impl Into<String>) -> CallResult<T> {
     Err((Status::Error, msg.into()))
 }
 
-/// A state of the FMI co-simulation state machine.
+/// A state of the FMI state machine (co-simulation: StepComplete; Model Exchange: EventMode
+/// and ContinuousTimeMode).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum State {
     Instantiated,
     InitializationMode,
     StepComplete,
+    EventMode,
+    ContinuousTimeMode,
     Terminated,
     /// After a failure that may have left the instance inconsistent (a caught panic):
     /// only reading, reset and free are allowed.
@@ -101,10 +107,12 @@ pub enum State {
 
 impl State {
     /// Every state, in the order of the state machine (and of the log's lists).
-    pub const ALL: [State; 5] = [
+    pub const ALL: [State; 7] = [
         State::Instantiated,
         State::InitializationMode,
         State::StepComplete,
+        State::EventMode,
+        State::ContinuousTimeMode,
         State::Terminated,
         State::Error,
     ];
@@ -115,6 +123,8 @@ impl State {
             State::Instantiated => "Instantiated",
             State::InitializationMode => "InitializationMode",
             State::StepComplete => "StepComplete",
+            State::EventMode => "EventMode",
+            State::ContinuousTimeMode => "ContinuousTimeMode",
             State::Terminated => "Terminated",
             State::Error => "Error",
         }
@@ -150,6 +160,14 @@ impl States {
     }
 }
 
+/// How the importer runs the instance: it steps it (co-simulation), or integrates its
+/// continuous states with its own solver (Model Exchange).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interface {
+    CoSimulation,
+    ModelExchange,
+}
+
 impl From<State> for States {
     fn from(s: State) -> States {
         States::of(&[s])
@@ -174,6 +192,7 @@ pub struct Instance {
     pub tag: u64,
     pub name: String,
     pub version: Version,
+    pub interface: Interface,
     /// FMI 3.0 `earlyReturnAllowed` of fmi3InstantiateCoSimulation (kept across reset).
     pub early_return_allowed: bool,
     log: LogFn,
@@ -312,11 +331,12 @@ fn build(setup: &Setup, state: Option<&isolator_core::State<f64>>) -> CallResult
 }
 
 impl Instance {
-    pub fn new(name: String, log: LogFn, version: Version) -> Self {
+    pub fn new(name: String, log: LogFn, version: Version, interface: Interface) -> Self {
         Instance {
             tag: INSTANCE_TAG,
             name,
             version,
+            interface,
             early_return_allowed: false,
             log,
             debug: [false; LOG_CATEGORIES.len()],
@@ -385,8 +405,20 @@ impl Instance {
                 .filter(|s| allowed.contains(**s))
                 .map(|s| s.name())
                 .collect();
+            // A function of the other interface can never be allowed: say so.
+            let exchange = allowed.contains(State::EventMode) || allowed.contains(State::ContinuousTimeMode);
+            let cosim = allowed.contains(State::StepComplete);
+            let other = match self.interface {
+                Interface::CoSimulation if exchange && !cosim => {
+                    " (a Model Exchange function; this instance is a co-simulation one)"
+                }
+                Interface::ModelExchange if cosim && !exchange => {
+                    " (a co-simulation function; this instance is a Model Exchange one)"
+                }
+                _ => "",
+            };
             return error(format!(
-                "{function}: illegal call sequence: the instance is in state {}, allowed only in {}",
+                "{function}: illegal call sequence: the instance is in state {}, allowed only in {}{other}",
                 self.state,
                 names.join(", ")
             ));
@@ -427,10 +459,14 @@ impl Instance {
         Ok(())
     }
 
-    /// Initialization ends only if the parameters are valid (the simulator builds).
+    /// Initialization ends only if the parameters are valid (the simulator builds); Model
+    /// Exchange goes on in event mode.
     pub fn exit_initialization(&mut self) -> CallResult {
         self.simulator()?;
-        self.state = State::StepComplete;
+        self.state = match self.interface {
+            Interface::CoSimulation => State::StepComplete,
+            Interface::ModelExchange => State::EventMode,
+        };
         Ok(())
     }
 
@@ -456,6 +492,11 @@ impl Instance {
         Ok(self.sim.as_mut().expect("just built"))
     }
 
+    /// Has initialization ended (fixed parameters can no longer change)?
+    fn running(&self) -> bool {
+        !matches!(self.state, State::Instantiated | State::InitializationMode)
+    }
+
     /// Instance time (s): start time plus the simulator's time.
     pub fn time(&self) -> f64 {
         self.setup.start_time + self.sim.as_ref().map_or(0.0, |s| s.time())
@@ -476,6 +517,9 @@ impl Instance {
                 Source::FrictionSource => self.setup.friction_from_input as u8 as f64,
                 Source::FrictionCommand => self.setup.f_command,
                 Source::BaseAccelerationSlope => self.setup.a_in_der,
+                Source::ContinuousState(k) => self.simulator()?.continuous_states()[k],
+                Source::StateDerivative(k) => self.simulator()?.derivatives()[k],
+                Source::EventIndicator => self.simulator()?.event_indicators()[0],
                 Source::Output(k) => {
                     if outputs.is_none() {
                         outputs = Some(
@@ -495,7 +539,7 @@ impl Instance {
     /// Writes variables; all are checked before any changes (all or nothing).
     pub fn set_many(&mut self, vrs: &[u32], values: &[f64], kind: Kind) -> CallResult {
         let mut setup = self.setup.clone();
-        let running = matches!(self.state, State::StepComplete | State::Terminated);
+        let running = self.running();
         let mut fixed_changed = false;
         let mut retune = false;
         let mut input_changed = false;
@@ -574,9 +618,18 @@ impl Instance {
                     // Used over the next doStep only: the outputs now do not depend on it.
                     setup.a_in_der = *value;
                 }
-                Source::NaturalPeriod | Source::Output(_) | Source::Time => {
+                Source::NaturalPeriod
+                | Source::Output(_)
+                | Source::Time
+                | Source::ContinuousState(_)
+                | Source::StateDerivative(_)
+                | Source::EventIndicator => {
                     let what = match var.causality {
                         Causality::Output => "an output",
+                        Causality::Local if matches!(var.source, Source::ContinuousState(_)) => {
+                            "a continuous state (set it with fmi2SetContinuousStates / fmi3SetContinuousStates)"
+                        }
+                        Causality::Local => "calculated from the state",
                         Causality::Independent => "the independent variable",
                         _ => "a calculated parameter",
                     };
@@ -714,7 +767,7 @@ impl Instance {
 
     /// Restores an FMU state (checked like deserialized bytes; nothing changes on error).
     pub fn restore(&mut self, saved: &Saved) -> CallResult {
-        let running = matches!(self.state, State::StepComplete | State::Terminated);
+        let running = self.running();
         let sim = match &saved.sim {
             Some(s) => Some(build(&saved.setup, Some(s))?),
             None if running => return error(
@@ -853,7 +906,12 @@ mod tests {
     use super::*;
 
     fn inst() -> Instance {
-        Instance::new("t".into(), Box::new(|_, _, _| {}), Version::Fmi2)
+        Instance::new(
+            "t".into(),
+            Box::new(|_, _, _| {}),
+            Version::Fmi2,
+            Interface::CoSimulation,
+        )
     }
 
     #[test]

@@ -9,7 +9,7 @@
 //! committed seeds differ from what the FMU serializes now, and
 //! `ISOLATOR_WRITE_FUZZ_SEEDS=1 cargo test -p isolator-fmu --test fuzz_seeds` rewrites them.
 
-use friction_isolator::instance::{serialize, Instance, Kind, State, Version};
+use friction_isolator::instance::{serialize, Instance, Interface, Kind, State, Version};
 use friction_isolator::variables::by_name;
 use std::path::PathBuf;
 
@@ -98,7 +98,12 @@ fn kind(name: &str) -> Kind {
 
 /// The serialized state at the end of `r`, with its file name.
 fn seed(r: &Run) -> (String, Vec<u8>) {
-    let mut i = Instance::new("seed".into(), Box::new(|_, _, _| {}), r.version);
+    let mut i = Instance::new(
+        "seed".into(),
+        Box::new(|_, _, _| {}),
+        r.version,
+        Interface::CoSimulation,
+    );
     i.early_return_allowed = true;
     i.setup_experiment(r.start, r.stop).unwrap();
     for (name, value) in r.set {

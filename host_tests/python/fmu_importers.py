@@ -63,6 +63,22 @@ def run_fmpy3(fmu, jobs, out):
               [[row["time"]] + [row[n] for n in OUTPUTS] for row in r])
 
 
+def run_fmpy_me(fmu, jobs, out, solver):
+    """Model Exchange through fmpy with the events recorded (a row just before and one just
+    after each, at its time): CVode at rtol 1e-10, or fmpy's fixed-step Euler at a 200th of the
+    output interval."""
+    from fmpy import simulate_fmu
+
+    for job in jobs:
+        start = {k: typed(k, v) for k, v in job["start_values"].items()}
+        kw = dict(solver="CVode", relative_tolerance=1e-10) if solver == "cvode" else \
+            dict(solver="Euler", step_size=job["output_interval"] / 200)
+        r = simulate_fmu(fmu, fmi_type="ModelExchange", start_values=start, stop_time=job["stop_time"],
+                         output_interval=job["output_interval"], output=OUTPUTS, record_events=True, **kw)
+        write(os.path.join(out, f"me_{solver}_" + job["id"] + ".csv"),
+              [[row["time"]] + [row[n] for n in OUTPUTS] for row in r])
+
+
 def run_fmpy(fmu, jobs, out):
     from fmpy import simulate_fmu
     from fmpy.validation import validate_fmu
@@ -179,7 +195,8 @@ def main():
     mode, fmu, jobs_path, out = sys.argv[1:5]
     with open(jobs_path) as f:
         jobs = json.load(f)
-    {"fmpy": run_fmpy, "fmpy3": run_fmpy3, "libcosim": run_libcosim, "ecos": run_ecos}[mode](os.path.abspath(fmu), jobs, out)
+    {"fmpy": run_fmpy, "fmpy3": run_fmpy3, "fmpy_me_cvode": lambda *a: run_fmpy_me(*a, "cvode"),
+     "fmpy_me_euler": lambda *a: run_fmpy_me(*a, "euler"), "libcosim": run_libcosim, "ecos": run_ecos}[mode](os.path.abspath(fmu), jobs, out)
     print(f"{mode}: {len(jobs)} job(s) done")
 
 

@@ -289,7 +289,10 @@ fn every_misuse_is_an_error_with_a_log_line() {
         );
         i.expect_error(i.step(1.0, 0.01), "past the stop time");
         // Not applicable functions.
-        i.expect_error(f.fmi2GetDerivatives(i.c, &mut x, 1), "co-simulation only");
+        i.expect_error(
+            f.fmi2GetDerivatives(i.c, &mut x, 1),
+            "a Model Exchange function; this instance is a co-simulation one",
+        );
         i.expect_error(f.fmi2CancelStep(i.c), "not supported");
         i.expect_error(
             f.fmi2GetDirectionalDerivative(i.c, std::ptr::null(), 0, std::ptr::null(), 0, std::ptr::null(), &mut x),

@@ -321,8 +321,8 @@ fn instantiate_checks_token_and_options_and_accepts_null_resources_and_logger() 
             env,
             Some(logger),
         );
-        assert!(me.is_null());
-        assert!(take().iter().any(|l| l.contains("co-simulation only")));
+        assert!(!me.is_null(), "Model Exchange is provided");
+        f.fmi3FreeInstance(me);
         let se = f.fmi3InstantiateScheduledExecution(
             n.as_ptr(),
             t.as_ptr(),
@@ -452,11 +452,17 @@ fn every_misuse_is_an_error_with_a_log_message() {
         assert!((i.get("time") - 1.0).abs() < 1e-12);
         i.expect_error(i.step(1.0, 0.01).0, "past the stop time");
         // Functions that do not apply.
-        i.expect_error(f.fmi3EnterEventMode(i.c), "hasEventMode is false");
+        i.expect_error(
+            f.fmi3EnterEventMode(i.c),
+            "a Model Exchange function; this instance is a co-simulation one",
+        );
         i.expect_error(f.fmi3EnterStepMode(i.c), "hasEventMode is false");
         i.expect_error(f.fmi3EnterConfigurationMode(i.c), "structural");
         i.expect_error(f.fmi3GetClock(i.c, &vr("x1"), 1, &mut b), "no clocks");
-        i.expect_error(f.fmi3GetContinuousStates(i.c, &mut x, 1), "co-simulation only");
+        i.expect_error(
+            f.fmi3GetContinuousStates(i.c, &mut x, 1),
+            "a Model Exchange function; this instance is a co-simulation one",
+        );
         i.expect_error(
             f.fmi3GetDirectionalDerivative(
                 i.c,
@@ -538,6 +544,7 @@ fn fmu_state_round_trips_are_bit_identical() {
                 "k".into(),
                 Box::new(|_, _, _| {}),
                 friction_isolator::instance::Version::Fmi2,
+                friction_isolator::instance::Interface::CoSimulation,
             );
             k.enter_initialization().unwrap();
             k.exit_initialization().unwrap();

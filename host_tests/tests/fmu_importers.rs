@@ -616,3 +616,109 @@ fn cli_fmu3_backend_writes_what_native_writes() {
     assert!(d <= TOL, "{d:e}");
     let _ = std::fs::remove_file(&input);
 }
+
+/// One Model Exchange run against its reference (the independent event-driven solution):
+/// the largest errors of x1, x2 (m) at the reference's points and of the transition times
+/// (s), and whether the transitions are the reference's (count, and stick or slip after each).
+struct MeCheck {
+    error: f64,
+    time_error: f64,
+    transitions: Result<(), String>,
+}
+
+/// Compares fmpy's Model Exchange rows (time and [`OUTPUTS`](run_importer) columns, with a
+/// row before and after each event) with the reference of `case`.
+fn check_model_exchange(rows: &[Vec<f64>], case: &host_tests::Case) -> MeCheck {
+    const X1: usize = 4;
+    const X2: usize = 7;
+    const STUCK: usize = 11;
+    const EVENTS: usize = 15;
+    let (reference, summary) = (case.reference(), case.summary());
+    let mut error: f64 = 0.0;
+    let mut k = 0;
+    for (i, &t) in reference.time.iter().enumerate() {
+        // The last row at this point (after an event there).
+        while k + 1 < rows.len() && rows[k + 1][0] <= t + 1e-9 {
+            k += 1;
+        }
+        assert!((rows[k][0] - t).abs() <= 1e-9, "{}: no row at t = {t}", case.id);
+        error = error.max((rows[k][X1] - reference.x1[i]).abs());
+        error = error.max((rows[k][X2] - reference.x2[i]).abs());
+    }
+    // Transitions: those at t = 0 (counted at initialization), then each increment, with the
+    // mode the row after it shows.
+    let mut times = vec![0.0; rows[0][EVENTS] as usize];
+    let mut stuck_after = vec![rows[0][STUCK] == 1.0; times.len()];
+    for w in rows.windows(2) {
+        for _ in 0..(w[1][EVENTS] - w[0][EVENTS]) as usize {
+            times.push(w[1][0]);
+            stuck_after.push(w[1][STUCK] == 1.0);
+        }
+    }
+    // Without friction the reference counts the reversals of the motion; the model has none.
+    let (event_times, sticks): (Vec<f64>, Vec<bool>) = if case.params().F > 0.0 {
+        (
+            summary.event_times.clone(),
+            summary.event_kinds.iter().map(|k| k.ends_with("stick")).collect(),
+        )
+    } else {
+        (vec![], vec![])
+    };
+    let transitions = if times.len() != event_times.len() || stuck_after != sticks {
+        Err(format!(
+            "transitions at {times:?} (stuck after: {stuck_after:?}), the reference's at {:?} ({:?})",
+            summary.event_times, summary.event_kinds
+        ))
+    } else {
+        Ok(())
+    };
+    let time_error = times
+        .iter()
+        .zip(&event_times)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    MeCheck {
+        error,
+        time_error,
+        transitions,
+    }
+}
+
+/// Model Exchange in both FMUs through fmpy with CVode (rtol 1e-10) on every committed
+/// reference case: the path within 2e-7·U of the reference, the same transitions (count,
+/// stick or slip after each) at times within 5e-6 s. Measured: at most 1e-7·U and 1.2e-6 s
+/// (the stiff k2 = 250 case, whose path error over the indicator's slope shifts the crossing);
+/// the other cases 3e-8·U and 1.2e-7 s.
+#[test]
+fn fmpy_model_exchange_with_cvode_matches_the_references() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = host_tests::cases();
+    let jobs: Vec<Job> = jobs()
+        .into_iter()
+        .filter(|j| cases.iter().any(|c| c.id == j.id))
+        .collect();
+    for (fmu, version) in [(fmu(), "FMI 2.0"), (fmu3(), "FMI 3.0")] {
+        run_importer_on("fmpy_me_cvode", &fmu, &jobs, dir.path());
+        let (mut worst, mut worst_time): (f64, f64) = (0.0, 0.0);
+        for c in &cases {
+            let rows = read_csv(&dir.path().join(format!("me_cvode_{}.csv", c.id)));
+            let check = check_model_exchange(&rows, c);
+            let u = c.params().pulse_amplitude;
+            eprintln!(
+                "{version} ME CVode {:<22} error {:.2e} U, transition times {:.1e} s",
+                c.id,
+                check.error / u,
+                check.time_error
+            );
+            check.transitions.unwrap_or_else(|e| panic!("{version} {}: {e}", c.id));
+            assert!(check.error <= 2e-7 * u, "{version} {}: error {:e} m", c.id, check.error);
+            assert!(check.time_error <= 5e-6, "{version} {}: {:e} s", c.id, check.time_error);
+            worst = worst.max(check.error / u);
+            worst_time = worst_time.max(check.time_error);
+        }
+        eprintln!(
+            "{version} ME CVode: {} cases, error {worst:.2e} U, transition times {worst_time:.1e} s",
+            cases.len()
+        );
+    }
+}

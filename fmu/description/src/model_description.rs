@@ -1,7 +1,8 @@
 //! `modelDescription.xml`, generated from [`VARIABLES`] (never hand-edited), and the guid: a
 //! fingerprint of everything in it, so it changes whenever any variable, unit or capability does.
 
-use crate::variables::{Causality, Type, Variability, Variable, VARIABLES};
+use crate::variables::{Causality, Source, Type, Variability, Variable, VARIABLES};
+use isolator_core::continuous::EVENT_INDICATOR_COUNT;
 use std::fmt::Write;
 
 /// The model's name (`modelName`, and the FMU's file name).
@@ -100,6 +101,52 @@ pub fn feedthrough(name: &str) -> &'static [(&'static str, &'static str)] {
     }
 }
 
+// Dependencies on the continuous states (Model Exchange, `core/src/stepper/continuous.rs`),
+// the union over the modes and configurations, all of kind "dependent":
+// - x1 = z1 + x_base and x2 = z2 + x_base, v1 = w1 + v_base, v2 = w2 + v_base, where the
+//   base's motion is the states base_x, base_v with the external input (the pulse's is a
+//   function of time); dissipated_energy is friction_work.
+// - the accelerations and forces come from the mode's matrix row: every relative state (while
+//   stuck, f_req = r·x; while sliding, the springs and dampers).
+// - der(z) = w, der(base_x) = base_v, der(friction_work) = −friction_force·w (the friction
+//   mass's w), der(w1), der(w2) as the accelerations.
+// The peaks, stuck and events change only at accepted points and events.
+
+/// The continuous states the output or state derivative `name` depends on directly.
+pub fn state_dependencies(name: &str) -> &'static [&'static str] {
+    const MOTION: &[&str] = &["z1", "z2", "w1", "w2"];
+    match name {
+        "x_base" => &["base_x"],
+        "v_base" => &["base_v"],
+        "x1" => &["z1", "base_x"],
+        "x2" => &["z2", "base_x"],
+        "v1" => &["w1", "base_v"],
+        "v2" => &["w2", "base_v"],
+        "dissipated_energy" => &["friction_work"],
+        "a1" | "a2" | "friction_force" | "base_force" => MOTION,
+        "der(z1)" => &["w1"],
+        "der(z2)" => &["w2"],
+        "der(base_x)" => &["base_v"],
+        "der(w1)" | "der(w2)" | "der(friction_work)" => MOTION,
+        _ => &[],
+    }
+}
+
+/// The inputs a state derivative depends on directly: the base acceleration drives the
+/// relative motion and the base velocity; the friction command the relative motion and the work.
+pub fn derivative_feedthrough(name: &str) -> &'static [(&'static str, &'static str)] {
+    match name {
+        "der(w1)" | "der(w2)" | "der(friction_work)" => &[("a_in", "dependent"), ("F_command", "dependent")],
+        "der(base_v)" => &[("a_in", "dependent")],
+        _ => &[],
+    }
+}
+
+/// Is `v` a continuous state, or a state's derivative (Model Exchange)?
+pub fn is_state_or_derivative(v: &Variable) -> bool {
+    matches!(v.source, Source::ContinuousState(_) | Source::StateDerivative(_))
+}
+
 /// Parameters the versed-sine pulse's acceleration at t = 0 depends on (its amplitude and
 /// duration, which defaults to T1, hence the masses, stiffnesses and configuration), and a_in.
 const PULSE_START: &[&str] = &[
@@ -142,6 +189,11 @@ pub fn initial_dependencies(v: &Variable) -> Option<Vec<&'static str>> {
         // base_force = k1·z1 + c1·v1 − friction_force, and z1 = v1 = 0 at rest.
         "a1" | "a2" | "friction_force" | "base_force" | "stuck" | "events" => [PULSE_START, FRICTION_START].concat(),
         "x_base" | "v_base" | "x1" | "v1" | "x2" | "v2" | "peak_x1" | "peak_x2" | "dissipated_energy" => vec![],
+        // Model Exchange: the states start at rest and at 0; so do their derivatives but the
+        // accelerations (as a1, a2) and the base's (as a_base).
+        "der(w1)" | "der(w2)" => [PULSE_START, FRICTION_START].concat(),
+        "der(base_v)" => PULSE_START.to_vec(),
+        _ if is_state_or_derivative(v) => vec![],
         _ => return None,
     })
 }
@@ -160,6 +212,7 @@ pub fn base_unit(unit: &str) -> Option<(i32, i32, i32)> {
         "N/m" => (1, 0, -2),
         "N.s/m" => (1, 0, -1),
         "J" => (1, 2, -2),
+        "W" => (1, 2, -3),
         "s/m" => (0, -1, 1),
         _ => return None,
     })
@@ -180,6 +233,7 @@ pub fn causality(v: &Variable) -> &'static str {
         Causality::CalculatedParameter => "calculatedParameter",
         Causality::Input => "input",
         Causality::Output => "output",
+        Causality::Local => "local",
         Causality::Independent => "independent",
     }
 }
@@ -198,7 +252,7 @@ pub fn variability(v: &Variable) -> &'static str {
 pub fn initial(v: &Variable) -> Option<&'static str> {
     match v.causality {
         Causality::Parameter => Some("exact"),
-        Causality::CalculatedParameter | Causality::Output => Some("calculated"),
+        Causality::CalculatedParameter | Causality::Output | Causality::Local => Some("calculated"),
         Causality::Input | Causality::Independent => None,
     }
 }
@@ -225,7 +279,7 @@ fn units<'a>(variables: impl Iterator<Item = &'a Variable>) -> Vec<&'static str>
 }
 
 /// 1-based indices (in ModelVariables) of the outputs and of the initial unknowns
-/// (FMI 2.0 CS: outputs and calculated parameters, all with initial = calculated).
+/// (outputs, calculated parameters, states and state derivatives, all with initial = calculated).
 pub fn model_structure() -> (Vec<usize>, Vec<usize>) {
     model_structure_of(&VARIABLES)
 }
@@ -238,10 +292,21 @@ fn model_structure_of(table: &[Variable]) -> (Vec<usize>, Vec<usize>) {
         .collect();
     let initial = fmi2_subset(table)
         .enumerate()
-        .filter(|(_, v)| matches!(v.causality, Causality::Output | Causality::CalculatedParameter))
+        .filter(|(_, v)| is_initial_unknown(v))
         .map(|(i, _)| i + 1)
         .collect();
     (outputs, initial)
+}
+
+/// Is `v` an initial unknown: an output, a calculated parameter, a continuous state or a
+/// state derivative (all have initial = calculated)?
+fn is_initial_unknown(v: &Variable) -> bool {
+    matches!(v.causality, Causality::Output | Causality::CalculatedParameter) || is_state_or_derivative(v)
+}
+
+/// The state derivatives of `table`, in table order.
+fn derivatives(table: &[Variable]) -> impl Iterator<Item = &Variable> {
+    table.iter().filter(|v| matches!(v.source, Source::StateDerivative(_)))
 }
 
 /// 128-bit FNV-1a fingerprint of `text` as a guid `{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}`.
@@ -322,7 +387,14 @@ fn fmi2_template(table: &[Variable]) -> String {
         "2.0",
         "guid",
         &format!("{DESCRIPTION}, exact stepper"),
-        " numberOfEventIndicators=\"0\"",
+        &format!(" numberOfEventIndicators=\"{EVENT_INDICATOR_COUNT}\""),
+    );
+    let _ = writeln!(
+        x,
+        "  <ModelExchange modelIdentifier=\"{MODEL_IDENTIFIER}\" needsExecutionTool=\"false\" \
+         completedIntegratorStepNotNeeded=\"false\"\n    \
+         canBeInstantiatedOnlyOncePerProcess=\"false\" canNotUseMemoryManagementFunctions=\"true\"\n    \
+         canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"false\"/>"
     );
     let _ = writeln!(
         x,
@@ -357,7 +429,12 @@ fn fmi2_template(table: &[Variable]) -> String {
                 } else {
                     format!(" unit=\"{}\"", esc(v.unit))
                 };
-                let _ = writeln!(x, "<Real{unit}{start}/>");
+                // FMI 2.0 names the state by its 1-based index (the FMI 2.0 table's order).
+                let derivative = v
+                    .derivative
+                    .map(|d| format!(" derivative=\"{}\"", fmi2_index(table, VARIABLES[d as usize].name)))
+                    .unwrap_or_default();
+                let _ = writeln!(x, "<Real{unit}{start}{derivative}/>");
             }
             Type::Integer(items) => {
                 // Integer rather than Enumeration: libcosim and ecos ignore FMI 2.0 enumerations.
@@ -379,7 +456,12 @@ fn fmi2_template(table: &[Variable]) -> String {
         let attrs = output_dependencies(fmi2_variable(table, i), index);
         let _ = writeln!(x, "      <Unknown index=\"{i}\"{attrs}/>");
     }
-    x.push_str("    </Outputs>\n    <InitialUnknowns>\n");
+    x.push_str("    </Outputs>\n    <Derivatives>\n");
+    for v in derivatives(table) {
+        let i = fmi2_index(table, v.name);
+        let _ = writeln!(x, "      <Unknown index=\"{i}\"{}/>", output_dependencies(v, index));
+    }
+    x.push_str("    </Derivatives>\n    <InitialUnknowns>\n");
     for i in initial {
         let attrs = initial_dependencies_attribute(fmi2_variable(table, i), index);
         let _ = writeln!(x, "      <Unknown index=\"{i}\"{attrs}/>");
@@ -400,20 +482,32 @@ fn fmi2_index(table: &[Variable], name: &str) -> usize {
         .unwrap_or_else(|| panic!("no FMI 2.0 variable `{name}`"))
 }
 
-/// ` dependencies=".." dependenciesKind=".."` of an output: the inputs it depends on directly
-/// (named by `id`, the version's way to refer to a variable), or none ([`feedthrough`]).
+/// ` dependencies=".." dependenciesKind=".."` of an output or a state derivative: the
+/// continuous states ([`state_dependencies`], kind "dependent") and the inputs
+/// ([`feedthrough`], [`derivative_feedthrough`]) it depends on directly, named by `id`, the
+/// version's way to refer to a variable.
 fn output_dependencies(v: &Variable, id: impl Fn(&str) -> String) -> String {
-    let inputs = feedthrough(v.name);
-    if inputs.is_empty() {
+    let known = direct_dependencies(v.name);
+    if known.is_empty() {
         return " dependencies=\"\"".into();
     }
-    let ids: Vec<String> = inputs.iter().map(|(input, _)| id(input)).collect();
-    let kinds: Vec<&str> = inputs.iter().map(|(_, kind)| *kind).collect();
+    let ids: Vec<String> = known.iter().map(|(k, _)| id(k)).collect();
+    let kinds: Vec<&str> = known.iter().map(|(_, kind)| *kind).collect();
     format!(
         " dependencies=\"{}\" dependenciesKind=\"{}\"",
         ids.join(" "),
         kinds.join(" ")
     )
+}
+
+/// The knowns (states, then inputs) the output or state derivative `name` depends on
+/// directly, each with its dependenciesKind.
+pub fn direct_dependencies(name: &str) -> Vec<(&'static str, &'static str)> {
+    let states = state_dependencies(name).iter().map(|s| (*s, "dependent"));
+    states
+        .chain(feedthrough(name).iter().copied())
+        .chain(derivative_feedthrough(name).iter().copied())
+        .collect()
 }
 
 /// ` dependencies=".."` of an initial unknown ([`initial_dependencies`]; no attribute: all).
@@ -448,6 +542,14 @@ fn fmi3_template(table: &[Variable]) -> String {
             "{DESCRIPTION} (ramped with der(a_in)), exact stepper; optional early return at stick-slip transitions"
         ),
         "",
+    );
+    let _ = writeln!(
+        x,
+        "  <ModelExchange modelIdentifier=\"{MODEL_IDENTIFIER}\" needsExecutionTool=\"false\" \
+         canBeInstantiatedOnlyOncePerProcess=\"false\"\n    \
+         canGetAndSetFMUState=\"true\" canSerializeFMUState=\"true\" providesDirectionalDerivatives=\"false\" \
+         providesAdjointDerivatives=\"false\"\n    \
+         needsCompletedIntegratorStep=\"true\" providesEvaluateDiscreteStates=\"false\"/>"
     );
     let _ = writeln!(
         x,
@@ -521,12 +623,16 @@ fn fmi3_template(table: &[Variable]) -> String {
         let attrs = output_dependencies(v, vr);
         let _ = writeln!(x, "    <Output valueReference=\"{}\"{attrs}/>", v.vr);
     }
-    for v in table
-        .iter()
-        .filter(|v| matches!(v.causality, Causality::Output | Causality::CalculatedParameter))
-    {
+    for v in derivatives(table) {
+        let attrs = output_dependencies(v, vr);
+        let _ = writeln!(x, "    <ContinuousStateDerivative valueReference=\"{}\"{attrs}/>", v.vr);
+    }
+    for v in table.iter().filter(|v| is_initial_unknown(v)) {
         let attrs = initial_dependencies_attribute(v, vr);
         let _ = writeln!(x, "    <InitialUnknown valueReference=\"{}\"{attrs}/>", v.vr);
+    }
+    for v in table.iter().filter(|v| v.source == Source::EventIndicator) {
+        let _ = writeln!(x, "    <EventIndicator valueReference=\"{}\"/>", v.vr);
     }
     x.push_str("  </ModelStructure>\n</fmiModelDescription>\n");
     x

@@ -3,6 +3,7 @@
 //! generation of `modelDescription.xml` in [`crate::model_description`]; it is built at compile
 //! time from the core's [`PARAMETERS`] and [`OUTPUTS`] so the three cannot disagree.
 
+use isolator_core::continuous::{CONTINUOUS_STATES, STATE_COUNT};
 use isolator_core::{ParamKind, OUTPUTS, PARAMETERS};
 
 /// FMI causality of a variable.
@@ -12,6 +13,8 @@ pub enum Causality {
     CalculatedParameter,
     Input,
     Output,
+    /// Model Exchange's continuous states, their derivatives and the event indicator.
+    Local,
     /// The independent variable `time` (FMI 3.0 only).
     Independent,
 }
@@ -56,6 +59,12 @@ pub enum Source {
     FrictionSource,
     /// The input `F_command`: the kinetic friction force when `friction_source` = 1.
     FrictionCommand,
+    /// Continuous state `k` of [`CONTINUOUS_STATES`] (Model Exchange).
+    ContinuousState(usize),
+    /// The time derivative of continuous state `k`.
+    StateDerivative(usize),
+    /// The stick-slip event indicator (Model Exchange).
+    EventIndicator,
     /// The FMI 3.0 parameter `early_return_at_events`.
     EarlyReturn,
     /// The FMI 3.0 independent variable `time`.
@@ -98,16 +107,23 @@ impl Variable {
 }
 
 /// Number of variables: the parameters, `first_natural_period`, `a_in`, the outputs,
-/// `friction_source` and `F_command`, and the three FMI 3.0-only variables
+/// `friction_source` and `F_command`, the continuous states, their derivatives and the event
+/// indicator of Model Exchange, and the three FMI 3.0-only variables
 /// `early_return_at_events`, `time` and `der(a_in)` (last, so that the FMI 2.0 value references
 /// and indices are those of a table without them).
-pub const COUNT: usize = PARAMETERS.len() + 2 + OUTPUTS.len() + 2 + 3;
+pub const COUNT: usize = PARAMETERS.len() + 2 + OUTPUTS.len() + 2 + 2 * STATE_COUNT + 1 + 3;
 
 /// Value reference of the parameter `friction_source`.
 pub const VR_FRICTION_SOURCE: u32 = (PARAMETERS.len() + 2 + OUTPUTS.len()) as u32;
 
 /// Value reference of the input `F_command`.
 pub const VR_F_COMMAND: u32 = VR_FRICTION_SOURCE + 1;
+
+/// Value reference of the first continuous state; its derivative's is `VR_STATES + STATE_COUNT`.
+pub const VR_STATES: u32 = VR_F_COMMAND + 1;
+
+/// Value reference of the event indicator `stick_slip_indicator`.
+pub const VR_EVENT_INDICATOR: u32 = VR_STATES + 2 * STATE_COUNT as u32;
 
 /// Value reference of the FMI 3.0 parameter `early_return_at_events`.
 pub const VR_EARLY_RETURN: u32 = COUNT as u32 - 3;
@@ -260,6 +276,57 @@ const fn build() -> [Variable; COUNT] {
         fmi3_only: false,
         derivative: None,
     };
+    let mut k = 0;
+    while k < STATE_COUNT {
+        let (name, unit, description) = CONTINUOUS_STATES[k];
+        let state = VR_STATES + k as u32;
+        v[state as usize] = Variable {
+            vr: state,
+            name,
+            unit,
+            description,
+            fmi3_description: None,
+            ty: Type::Real,
+            causality: Causality::Local,
+            variability: Variability::Continuous,
+            start: None,
+            source: Source::ContinuousState(k),
+            fmi3_only: false,
+            derivative: None,
+        };
+        let der = state + STATE_COUNT as u32;
+        v[der as usize] = Variable {
+            vr: der,
+            name: DERIVATIVE_NAMES[k],
+            unit: DERIVATIVE_UNITS[k],
+            description: "time derivative of the continuous state (Model Exchange)",
+            fmi3_description: None,
+            ty: Type::Real,
+            causality: Causality::Local,
+            variability: Variability::Continuous,
+            start: None,
+            source: Source::StateDerivative(k),
+            fmi3_only: false,
+            derivative: Some(state),
+        };
+        k += 1;
+    }
+    v[VR_EVENT_INDICATOR as usize] = Variable {
+        vr: VR_EVENT_INDICATOR,
+        name: "stick_slip_indicator",
+        unit: "",
+        description: "Model Exchange event indicator: while sliding the slip velocity in the direction of sliding \
+                      (m/s), while stuck the margin Fs - |force needed to stay stuck| (N), 1 without stick-slip \
+                      modes; it falls through 0 at each transition",
+        fmi3_description: None,
+        ty: Type::Real,
+        causality: Causality::Local,
+        variability: Variability::Continuous,
+        start: None,
+        source: Source::EventIndicator,
+        fmi3_only: false,
+        derivative: None,
+    };
     let e = VR_EARLY_RETURN as usize;
     v[e] = Variable {
         vr: VR_EARLY_RETURN,
@@ -312,6 +379,20 @@ const fn build() -> [Variable; COUNT] {
     v
 }
 
+/// The names of the continuous states' derivatives, `der(<state>)`.
+const DERIVATIVE_NAMES: [&str; STATE_COUNT] = [
+    "der(z1)",
+    "der(z2)",
+    "der(w1)",
+    "der(w2)",
+    "der(base_x)",
+    "der(base_v)",
+    "der(friction_work)",
+];
+
+/// Their units: the states' over seconds.
+const DERIVATIVE_UNITS: [&str; STATE_COUNT] = ["m/s", "m/s", "m/s2", "m/s2", "m/s", "m/s2", "W"];
+
 /// The options of `friction_source`.
 const FRICTION_SOURCES: &[(i32, &str, &str)] = &[
     (0, "Parameter", "the kinetic friction force is the parameter F"),
@@ -344,6 +425,11 @@ mod tests {
         assert_eq!(by_vr(VR_FRICTION_SOURCE).unwrap().name, "friction_source");
         assert_eq!(by_vr(VR_F_COMMAND).unwrap().name, "F_command");
         assert_eq!(by_vr(VR_EARLY_RETURN).unwrap().name, "early_return_at_events");
+        for (k, (state, _, _)) in CONTINUOUS_STATES.iter().enumerate() {
+            let der = by_vr(VR_STATES + (STATE_COUNT + k) as u32).unwrap();
+            assert_eq!(der.name, format!("der({state})"));
+            assert_eq!(by_vr(der.derivative.unwrap()).unwrap().name, *state);
+        }
         assert_eq!(by_vr(VR_TIME).unwrap().name, "time");
         assert_eq!(by_vr(VR_A_IN_SLOPE).unwrap().derivative, Some(VR_A_IN));
         assert!(VARIABLES.iter().skip_while(|v| !v.fmi3_only).all(|v| v.fmi3_only));

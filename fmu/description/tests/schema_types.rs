@@ -2,7 +2,7 @@
 //! an attribute the standard does not define is an error), say what the variable table says:
 //! every variable's value reference, description, causality, variability, initial, type, start
 //! (and in FMI 3.0 unit, range and derivative), the guid or instantiationToken, and the
-//! outputs' direct dependencies on `a_in`.
+//! outputs' direct dependencies on the inputs and the continuous states.
 //!
 //! fmi-schema parses every causality, variability and initial word into its enums, so a word
 //! the standard does not define fails; which word each variable gets is spot-checked by name.
@@ -11,10 +11,11 @@ use fmi_schema::fmi2::{Fmi2ModelDescription, ScalarVariableElement};
 use fmi_schema::fmi3::{Fmi3ModelDescription, Variable as Var3};
 use fmi_schema::traits::FmiModelDescription;
 use fmu_description::model_description::{
-    causality, feedthrough, fmi2_model_description, fmi2_variables, fmi3_model_description, guid, initial,
+    causality, direct_dependencies, fmi2_model_description, fmi2_variables, fmi3_model_description, guid, initial,
     instantiation_token, variability, MODEL_IDENTIFIER, MODEL_NAME,
 };
 use fmu_description::variables::{Causality, Type, Variable, VARIABLES};
+use isolator_core::continuous::EVENT_INDICATOR_COUNT;
 
 /// What the FMI words mean for a few variables, spelt out here so that a mapping that writes
 /// a valid but wrong word fails (fmi-schema refuses any word the standard does not define).
@@ -51,7 +52,9 @@ fn the_fmi2_description_reads_back_as_the_table() {
     assert_eq!(md.fmi_version, "2.0");
     assert_eq!(md.model_name, MODEL_NAME);
     assert_eq!(md.guid, guid());
-    assert!(md.model_exchange.is_none(), "co-simulation only");
+    let me = md.model_exchange.as_ref().expect("<ModelExchange>");
+    assert_eq!(me.model_identifier, MODEL_IDENTIFIER);
+    assert_eq!(md.number_of_event_indicators, Some(EVENT_INDICATOR_COUNT as u32));
     let cs = md.co_simulation.as_ref().expect("<CoSimulation>");
     assert_eq!(cs.model_identifier, MODEL_IDENTIFIER);
     assert_eq!(
@@ -94,10 +97,10 @@ fn the_fmi2_description_reads_back_as_the_table() {
     for (u, v) in outputs.iter().zip(expected) {
         assert_eq!(table[u.index as usize - 1].name, v.name);
         let kinds: Vec<String> = u.dependencies_kind.iter().map(|k| k.to_string()).collect();
-        let inputs = feedthrough(v.name);
+        let known = direct_dependencies(v.name);
         let expected: (Vec<u32>, Vec<String>) = (
-            inputs.iter().map(|(i, _)| index(i)).collect(),
-            inputs.iter().map(|(_, k)| k.to_string()).collect(),
+            known.iter().map(|(i, _)| index(i)).collect(),
+            known.iter().map(|(_, k)| k.to_string()).collect(),
         );
         assert_eq!((u.dependencies.clone(), kinds), expected, "{}", v.name);
     }
@@ -109,10 +112,11 @@ fn the_fmi3_description_reads_back_as_the_table() {
     assert_eq!(md.fmi_version, "3.0");
     assert_eq!(md.model_name, MODEL_NAME);
     assert_eq!(md.instantiation_token, instantiation_token());
-    assert!(
-        md.model_exchange.is_none() && md.scheduled_execution.is_none(),
-        "co-simulation only"
+    assert_eq!(
+        md.model_exchange.as_ref().map(|me| me.model_identifier.as_str()),
+        Some(MODEL_IDENTIFIER)
     );
+    assert!(md.scheduled_execution.is_none());
     let cs = md.co_simulation.as_ref().expect("<CoSimulation>");
     assert_eq!(cs.model_identifier, MODEL_IDENTIFIER);
     assert_eq!(
@@ -201,11 +205,11 @@ fn the_fmi3_description_reads_back_as_the_table() {
             .dependencies_kind
             .as_ref()
             .map(|k| k.0.iter().map(|k| k.to_string()).collect::<Vec<_>>());
-        let inputs = feedthrough(v.name);
+        let known = direct_dependencies(v.name);
         let expected = (
-            Some(inputs.iter().map(|(i, _)| vr(i)).collect::<Vec<_>>()),
+            Some(known.iter().map(|(i, _)| vr(i)).collect::<Vec<_>>()),
             // Present and empty dependencies: no known directly (absent would mean all of them).
-            (!inputs.is_empty()).then(|| inputs.iter().map(|(_, k)| k.to_string()).collect::<Vec<_>>()),
+            (!known.is_empty()).then(|| known.iter().map(|(_, k)| k.to_string()).collect::<Vec<_>>()),
         );
         assert_eq!((deps, kinds), expected, "{}", v.name);
     }

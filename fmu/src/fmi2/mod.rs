@@ -1,4 +1,4 @@
-//! The 44 `fmi2*` exports of FMI 2.0 (co-simulation) over the generic layer in
+//! The 44 `fmi2*` exports of FMI 2.0 (Model Exchange and co-simulation) over the generic layer in
 //! [`crate::instance`] and [`crate::ffi`]. Types come from the bindgen bindings of `fmi-sys`.
 //!
 //! Every export: catches any unwind, checks its pointers, checks the state machine (allowed
@@ -11,24 +11,27 @@
 //! - this file: status, logger, the guarded `call`, lifecycle and debug logging;
 //! - `values`: typed get/set; `state`: the six FMU-state functions;
 //! - `cosim`: fmi2DoStep, input derivatives and the status queries;
-//! - `unsupported`: the functions that do not apply (Model Exchange, derivatives);
+//! - `exchange`: Model Exchange (time, states, derivatives, event indicators, event mode);
+//! - `unsupported`: the functions that do not apply (directional and output derivatives);
 //! - `exports`: [`EXPORTS`] and the compile-time check of every signature against the header.
 
 mod cosim;
+mod exchange;
 mod exports;
 mod state;
 mod unsupported;
 mod values;
 
 pub use cosim::*;
+pub use exchange::*;
 pub use exports::EXPORTS;
 pub use state::*;
 pub use unsupported::*;
 pub use values::*;
 
 use crate::ffi::{self, cstring, free_instance, guarded, guarded_fns, slice, slice_mut, str_arg};
-use crate::instance::State::{InitializationMode, Instantiated, StepComplete};
-use crate::instance::{self, CallResult, Instance, Kind, States, Status, Version};
+use crate::instance::State::{InitializationMode, Instantiated};
+use crate::instance::{self, CallResult, Instance, Interface, Kind, States, Status, Version};
 use fmi_sys::fmi2::*;
 use std::ffi::{c_char, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -129,18 +132,23 @@ pub unsafe extern "C" fn fmi2Instantiate(
         if name.is_empty() {
             return fail("instanceName is NULL or empty".into());
         }
-        if fmu_type != fmi2Type_fmi2CoSimulation {
-            return fail(format!(
-                "fmuType = {fmu_type} but this FMU supports only fmi2CoSimulation ({})",
-                fmi2Type_fmi2CoSimulation
-            ));
-        }
+        #[allow(non_upper_case_globals)]
+        let interface = match fmu_type {
+            fmi2Type_fmi2CoSimulation => Interface::CoSimulation,
+            fmi2Type_fmi2ModelExchange => Interface::ModelExchange,
+            _ => {
+                return fail(format!(
+                    "fmuType = {fmu_type} is neither fmi2ModelExchange ({fmi2Type_fmi2ModelExchange}) nor \
+                     fmi2CoSimulation ({fmi2Type_fmi2CoSimulation})"
+                ))
+            }
+        };
         if let Err(msg) = unsafe { ffi::check_token(fmu_guid, Version::Fmi2) } {
             return fail(msg);
         }
         // The resource location may be NULL or missing: this FMU needs no resources.
         let log = Box::new(move |s, c: &str, m: &str| log.log(s, c, m));
-        Box::into_raw(ffi::new_instance(name, log, Version::Fmi2, logging_on != 0)) as fmi2Component
+        Box::into_raw(ffi::new_instance(name, log, Version::Fmi2, interface, logging_on != 0)) as fmi2Component
     }));
     r.unwrap_or(std::ptr::null_mut())
 }
@@ -162,6 +170,6 @@ guarded_fns! {
         [Instantiated] |i| i.setup_experiment(start, (stop_defined != 0).then_some(stop));
     fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status [Instantiated] Instance::enter_initialization;
     fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status [InitializationMode] Instance::exit_initialization;
-    fn fmi2Terminate(c: fmi2Component) -> fmi2Status [StepComplete] ffi::terminate;
+    fn fmi2Terminate(c: fmi2Component) -> fmi2Status [ffi::RUNNING] ffi::terminate;
     fn fmi2Reset(c: fmi2Component) -> fmi2Status [States::ANY] ffi::reset;
 }

@@ -15,12 +15,14 @@
 //! - `exports`: [`EXPORTS`] and the compile-time check of every signature against the header.
 
 mod cosim;
+mod exchange;
 mod exports;
 mod state;
 mod unsupported;
 mod values;
 
 pub use cosim::*;
+pub use exchange::*;
 pub use exports::EXPORTS;
 pub use state::*;
 pub use unsupported::*;
@@ -28,7 +30,7 @@ pub use values::*;
 
 use crate::ffi::{self, cstring, free_instance, guarded, guarded_fns, slice, slice_mut, str_arg};
 use crate::instance::State::{InitializationMode, Instantiated, StepComplete};
-use crate::instance::{self, CallResult, Instance, Kind, States, Status, Version};
+use crate::instance::{self, CallResult, Instance, Interface, Kind, States, Status, Version};
 use fmi_sys::fmi3::*;
 use std::ffi::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -69,8 +71,7 @@ unsafe fn call(
     unsafe { guarded(c, Version::Fmi3, function, allowed.into(), f) }.map_or(fmi3Status_fmi3Error, status)
 }
 
-const NOT_SE: &str = "this FMU is co-simulation only (no ScheduledExecution element)";
-const NOT_ME: &str = "this FMU is co-simulation only (no ModelExchange element)";
+const NOT_SE: &str = "this FMU has no ScheduledExecution element (Model Exchange and co-simulation only)";
 const NO_EVENT_MODE: &str =
     "hasEventMode is false: fmi3DoStep returns early at stick-slip transitions without event mode";
 
@@ -98,14 +99,59 @@ fn refuse(logger: fmi3LogMessageCallback, env: fmi3InstanceEnvironment, function
     std::ptr::null_mut()
 }
 
+/// A new instance of `interface` for `function`, or NULL after logging why (through the
+/// importer's callback, if any).
+///
 /// # Safety
-/// Only logged.
+/// `instance_name` and `token` are NULL or NUL-terminated.
+unsafe fn instantiate(
+    function: &str, interface: Interface, instance_name: fmi3String, token: fmi3String, logging_on: bool,
+    env: fmi3InstanceEnvironment, log_message: fmi3LogMessageCallback,
+) -> Option<Box<Instance>> {
+    let fail = |msg: String| {
+        refuse(log_message, env, function, &msg);
+        None
+    };
+    let name = unsafe { str_arg(instance_name) }.unwrap_or("");
+    if name.is_empty() {
+        return fail("instanceName is NULL or empty".into());
+    }
+    if let Err(msg) = unsafe { ffi::check_token(token, Version::Fmi3) } {
+        return fail(msg);
+    }
+    // The resource path may be NULL: this FMU needs no resources.
+    let log: instance::LogFn = match log_message {
+        Some(f) => {
+            let l = CLogger { f, env };
+            Box::new(move |s, c, m| l.log(s, c, m))
+        }
+        None => Box::new(|_, _, _| {}),
+    };
+    Some(ffi::new_instance(name, log, Version::Fmi3, interface, logging_on))
+}
+
+/// # Safety
+/// Arguments as in FMI 3.0; a NULL resourcePath and a NULL logMessage are accepted.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3InstantiateModelExchange(
-    _instance_name: fmi3String, _token: fmi3String, _resource_path: fmi3String, _visible: fmi3Boolean,
-    _logging_on: fmi3Boolean, env: fmi3InstanceEnvironment, log_message: fmi3LogMessageCallback,
+    instance_name: fmi3String, token: fmi3String, _resource_path: fmi3String, _visible: fmi3Boolean,
+    logging_on: fmi3Boolean, env: fmi3InstanceEnvironment, log_message: fmi3LogMessageCallback,
 ) -> fmi3Instance {
-    catch_unwind(|| refuse(log_message, env, "fmi3InstantiateModelExchange", NOT_ME)).unwrap_or(std::ptr::null_mut())
+    let r = catch_unwind(AssertUnwindSafe(|| {
+        let inst = unsafe {
+            instantiate(
+                "fmi3InstantiateModelExchange",
+                Interface::ModelExchange,
+                instance_name,
+                token,
+                logging_on,
+                env,
+                log_message,
+            )
+        };
+        inst.map_or(std::ptr::null_mut(), |i| Box::into_raw(i) as fmi3Instance)
+    }));
+    r.unwrap_or(std::ptr::null_mut())
 }
 
 /// # Safety
@@ -119,33 +165,33 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     _intermediate_update: fmi3IntermediateUpdateCallback,
 ) -> fmi3Instance {
     let r = catch_unwind(AssertUnwindSafe(|| {
-        let fail = |msg: String| refuse(log_message, env, "fmi3InstantiateCoSimulation", &msg);
-        let name = unsafe { str_arg(instance_name) }.unwrap_or("");
-        if name.is_empty() {
-            return fail("instanceName is NULL or empty".into());
-        }
-        if let Err(msg) = unsafe { ffi::check_token(token, Version::Fmi3) } {
-            return fail(msg);
-        }
-        if event_mode_used {
-            return fail(format!("eventModeUsed is true but {NO_EVENT_MODE}"));
-        }
-        if n_required_intermediate_variables > 0 {
-            return fail(format!(
+        let refused = if event_mode_used {
+            Some(format!("eventModeUsed is true but {NO_EVENT_MODE}"))
+        } else if n_required_intermediate_variables > 0 {
+            Some(format!(
                 "{n_required_intermediate_variables} required intermediate variables, but providesIntermediateUpdate is false"
-            ));
-        }
-        // The resource path may be NULL: this FMU needs no resources.
-        let log: instance::LogFn = match log_message {
-            Some(f) => {
-                let l = CLogger { f, env };
-                Box::new(move |s, c, m| l.log(s, c, m))
-            }
-            None => Box::new(|_, _, _| {}),
+            ))
+        } else {
+            None
         };
-        let mut inst = ffi::new_instance(name, log, Version::Fmi3, logging_on);
-        inst.early_return_allowed = early_return_allowed;
-        Box::into_raw(inst) as fmi3Instance
+        if let Some(msg) = refused {
+            return refuse(log_message, env, "fmi3InstantiateCoSimulation", &msg);
+        }
+        let inst = unsafe {
+            instantiate(
+                "fmi3InstantiateCoSimulation",
+                Interface::CoSimulation,
+                instance_name,
+                token,
+                logging_on,
+                env,
+                log_message,
+            )
+        };
+        inst.map_or(std::ptr::null_mut(), |mut i| {
+            i.early_return_allowed = early_return_allowed;
+            Box::into_raw(i) as fmi3Instance
+        })
     }));
     r.unwrap_or(std::ptr::null_mut())
 }
@@ -180,6 +226,6 @@ guarded_fns! {
         i.enter_initialization()
     };
     fn fmi3ExitInitializationMode(c: fmi3Instance) -> fmi3Status [InitializationMode] Instance::exit_initialization;
-    fn fmi3Terminate(c: fmi3Instance) -> fmi3Status [StepComplete] ffi::terminate;
+    fn fmi3Terminate(c: fmi3Instance) -> fmi3Status [ffi::RUNNING] ffi::terminate;
     fn fmi3Reset(c: fmi3Instance) -> fmi3Status [States::ANY] ffi::reset;
 }

@@ -14,11 +14,7 @@ const NO_STRUCTURAL: &str = "this FMU has no structural parameters (no configura
 const NO_EVALUATE: &str = "providesEvaluateDiscreteStates is false";
 
 not_applicable_fns! {
-    // Event mode
-    fn fmi3EnterEventMode(c: fmi3Instance) -> fmi3Status => NO_EVENT_MODE;
-    fn fmi3UpdateDiscreteStates(c: fmi3Instance, _discrete_states_need_update: *mut fmi3Boolean,
-        _terminate_simulation: *mut fmi3Boolean, _nominals_changed: *mut fmi3Boolean, _values_changed: *mut fmi3Boolean,
-        _next_event_time_defined: *mut fmi3Boolean, _next_event_time: *mut fmi3Float64) -> fmi3Status => NO_EVENT_MODE;
+    // Event mode of co-simulation
     fn fmi3EnterStepMode(c: fmi3Instance) -> fmi3Status => NO_EVENT_MODE;
     fn fmi3EvaluateDiscreteStates(c: fmi3Instance) -> fmi3Status => NO_EVALUATE;
 
@@ -66,20 +62,6 @@ not_applicable_fns! {
     // Configuration mode
     fn fmi3EnterConfigurationMode(c: fmi3Instance) -> fmi3Status => NO_STRUCTURAL;
     fn fmi3ExitConfigurationMode(c: fmi3Instance) -> fmi3Status => NO_STRUCTURAL;
-
-    // Model Exchange
-    fn fmi3EnterContinuousTimeMode(c: fmi3Instance) -> fmi3Status => NOT_ME;
-    fn fmi3CompletedIntegratorStep(c: fmi3Instance, _no_set_prior: fmi3Boolean, _enter_event_mode: *mut fmi3Boolean,
-        _terminate: *mut fmi3Boolean) -> fmi3Status => NOT_ME;
-    fn fmi3SetTime(c: fmi3Instance, _time: fmi3Float64) -> fmi3Status => NOT_ME;
-    fn fmi3SetContinuousStates(c: fmi3Instance, _x: *const fmi3Float64, _nx: usize) -> fmi3Status => NOT_ME;
-    fn fmi3GetContinuousStateDerivatives(c: fmi3Instance, _dx: *mut fmi3Float64, _nx: usize) -> fmi3Status => NOT_ME;
-    fn fmi3GetEventIndicators(c: fmi3Instance, _z: *mut fmi3Float64, _nz: usize) -> fmi3Status => NOT_ME;
-    fn fmi3GetContinuousStates(c: fmi3Instance, _x: *mut fmi3Float64, _nx: usize) -> fmi3Status => NOT_ME;
-    fn fmi3GetNominalsOfContinuousStates(c: fmi3Instance, _nominals: *mut fmi3Float64, _nx: usize) -> fmi3Status
-        => NOT_ME;
-    fn fmi3GetNumberOfEventIndicators(c: fmi3Instance, _n: *mut usize) -> fmi3Status => NOT_ME;
-    fn fmi3GetNumberOfContinuousStates(c: fmi3Instance, _n: *mut usize) -> fmi3Status => NOT_ME;
 
     // Scheduled Execution
     fn fmi3ActivateModelPartition(c: fmi3Instance, _clock: fmi3ValueReference, _time: fmi3Float64) -> fmi3Status

@@ -35,6 +35,7 @@ fn documentation(fmi: Fmi) -> String {
             Causality::CalculatedParameter => "calculated parameter",
             Causality::Input => "input",
             Causality::Output => "output",
+            Causality::Local => "local (Model Exchange)",
             Causality::Independent => "independent",
         };
         let (real, int) = if fmi == Fmi::V3 {
@@ -98,7 +99,7 @@ fn documentation(fmi: Fmi) -> String {
 <html lang="en"><head><meta charset="utf-8"><title>{MODEL_NAME}</title>
 <style>body{{font-family:sans-serif;max-width:60em;margin:auto}} td,th{{border:1px solid #ccc;padding:2px 6px}} table{{border-collapse:collapse}}</style>
 </head><body>
-<h1>{MODEL_NAME}: friction shock isolator ({version} co-simulation)</h1>
+<h1>{MODEL_NAME}: friction shock isolator ({version} Model Exchange and co-simulation)</h1>
 <p>The friction shock-isolation model of Ismail &amp; Ferguson: the single-DOF benchmark with Coulomb
 friction on the isolated mass (configuration 1) and the two-DOF design with friction on a secondary
 mass (configuration 2), under a versed-sine base pulse or an external base acceleration <code>a_in</code>.
