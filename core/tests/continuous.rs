@@ -132,8 +132,8 @@ fn model_exchange(p: &Params, t_end: f64, h: f64) -> (Simulator<f64>, Vec<Event<
         };
         sim.set_time(t).unwrap();
         sim.set_continuous_states(&x1).unwrap();
-        sim.completed_integrator_step();
-        state_event |= time_event.is_some();
+        let step_event = sim.completed_integrator_step();
+        state_event |= time_event.is_some() || step_event;
         if state_event {
             events.extend(sim.update_at_event());
         }

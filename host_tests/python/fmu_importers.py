@@ -65,16 +65,17 @@ def run_fmpy3(fmu, jobs, out):
 
 def run_fmpy_me(fmu, jobs, out, solver):
     """Model Exchange through fmpy with the events recorded (a row just before and one just
-    after each, at its time): CVode at rtol 1e-10, or fmpy's fixed-step Euler at a 200th of the
-    output interval."""
+    after each, at its time): CVode at rtol 1e-10, or fmpy's fixed-step Euler at job["euler_step"]."""
     from fmpy import simulate_fmu
 
     for job in jobs:
         start = {k: typed(k, v) for k, v in job["start_values"].items()}
-        kw = dict(solver="CVode", relative_tolerance=1e-10) if solver == "cvode" else \
-            dict(solver="Euler", step_size=job["output_interval"] / 200)
+        # fmpy's Euler steps from output point to output point: its step is the interval.
+        kw = dict(solver="CVode", relative_tolerance=1e-10, output_interval=job["output_interval"]) \
+            if solver == "cvode" else \
+            dict(solver="Euler", step_size=job["euler_step"], output_interval=job["euler_step"])
         r = simulate_fmu(fmu, fmi_type="ModelExchange", start_values=start, stop_time=job["stop_time"],
-                         output_interval=job["output_interval"], output=OUTPUTS, record_events=True, **kw)
+                         output=OUTPUTS, record_events=True, **kw)
         write(os.path.join(out, f"me_{solver}_" + job["id"] + ".csv"),
               [[row["time"]] + [row[n] for n in OUTPUTS] for row in r])
 

@@ -72,6 +72,11 @@ fn run_importer(mode: &str, jobs: &[Job], dir: &std::path::Path) {
 
 fn run_importer_on(mode: &str, fmu: &std::path::Path, jobs: &[Job], dir: &std::path::Path) {
     let list: Vec<String> = jobs.iter().map(job_json).collect();
+    run_jobs_on(mode, fmu, &list, dir)
+}
+
+/// Runs the importer script's `mode` on `fmu` with the jobs `list` (JSON objects).
+fn run_jobs_on(mode: &str, fmu: &std::path::Path, list: &[String], dir: &std::path::Path) {
     let path = dir.join(format!("jobs_{mode}.json"));
     std::fs::write(&path, format!("[{}]", list.join(",\n"))).unwrap();
     let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("python/fmu_importers.py");
@@ -684,6 +689,23 @@ fn check_model_exchange(rows: &[Vec<f64>], case: &host_tests::Case) -> MeCheck {
     }
 }
 
+/// The reference cases as Model Exchange jobs, each with the step of fmpy's Euler: a whole
+/// fraction of the output interval, at most a 100th of it and a 4000th of the fastest natural
+/// period (explicit Euler adds energy to an undamped oscillation at a rate that grows with ω·h).
+fn model_exchange_jobs(cases: &[host_tests::Case]) -> Vec<String> {
+    jobs()
+        .into_iter()
+        .filter_map(|j| {
+            let c = cases.iter().find(|c| c.id == j.id)?;
+            let fastest = 2.0 * std::f64::consts::PI / j.params.natural_frequencies_squared().1.sqrt();
+            // A whole number of steps per output interval: a row at every reference point.
+            let per_interval = (c.output_interval / (fastest / 4000.0)).ceil().max(100.0);
+            let step = c.output_interval / per_interval;
+            Some(format!("{{\"euler_step\": {step:?}, {}", &job_json(&j)[1..]))
+        })
+        .collect()
+}
+
 /// Model Exchange in both FMUs through fmpy with CVode (rtol 1e-10) on every committed
 /// reference case: the path within 2e-7·U of the reference, the same transitions (count,
 /// stick or slip after each) at times within 5e-6 s. Measured: at most 1e-7·U and 1.2e-6 s
@@ -719,6 +741,59 @@ fn fmpy_model_exchange_with_cvode_matches_the_references() {
         eprintln!(
             "{version} ME CVode: {} cases, error {worst:.2e} U, transition times {worst_time:.1e} s",
             cases.len()
+        );
+    }
+}
+
+/// Model Exchange through fmpy's fixed-step Euler on every reference case in the FMI 2.0 FMU,
+/// and on the grazing, static-friction and breakaway-at-T_p cases in the FMI 3.0 one (the two
+/// share all but the C functions, which the CVode test covers too): the same transitions as
+/// the reference (count, stick or slip after each), each within 2e-3·T1 of its time (T1 the
+/// first natural period; measured at most 1.2e-3·T1), and the
+/// path within 3e-3·U: the first-order method's error, which also moves the crossings (fmpy
+/// checks the indicator at each step's end, evaluated at the step's start time; the FMU asks
+/// for an event at a step's end when a transition is due there, so none is missed).
+#[test]
+fn fmpy_model_exchange_with_euler_takes_the_references_transitions() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = host_tests::cases();
+    let jobs = model_exchange_jobs(&cases);
+    let fmi3_ids = ["tdof_grazing", "tdof_damped_static", "tdof_tp_breakaway"];
+    for (fmu, version) in [(fmu(), "FMI 2.0"), (fmu3(), "FMI 3.0")] {
+        let chosen: Vec<(&host_tests::Case, &String)> = cases
+            .iter()
+            .zip(&jobs)
+            .filter(|(c, _)| version == "FMI 2.0" || fmi3_ids.contains(&c.id.as_str()))
+            .collect();
+        let list: Vec<String> = chosen.iter().map(|(_, j)| j.to_string()).collect();
+        run_jobs_on("fmpy_me_euler", &fmu, &list, dir.path());
+        let (mut worst, mut worst_time): (f64, f64) = (0.0, 0.0);
+        for (c, _) in &chosen {
+            let rows = read_csv(&dir.path().join(format!("me_euler_{}.csv", c.id)));
+            let check = check_model_exchange(&rows, c);
+            let p = c.params();
+            let (u, t1) = (p.pulse_amplitude, p.first_natural_period().unwrap());
+            eprintln!(
+                "{version} ME Euler {:<22} step {:.1e} s: error {:.2e} U, transition times {:.1e} T1",
+                c.id,
+                rows[1][0] - rows[0][0],
+                check.error / u,
+                check.time_error / t1
+            );
+            check.transitions.unwrap_or_else(|e| panic!("{version} {}: {e}", c.id));
+            assert!(check.error <= 3e-3 * u, "{version} {}: error {:e} m", c.id, check.error);
+            assert!(
+                check.time_error <= 2e-3 * t1,
+                "{version} {}: {:e} s",
+                c.id,
+                check.time_error
+            );
+            worst = worst.max(check.error / u);
+            worst_time = worst_time.max(check.time_error / t1);
+        }
+        eprintln!(
+            "{version} ME Euler: {} cases, error {worst:.2e} U, transition times {worst_time:.1e} T1",
+            chosen.len()
         );
     }
 }

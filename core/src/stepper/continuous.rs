@@ -6,8 +6,9 @@
 //! Call order, as FMI's: [`Simulator::set_time`], [`Simulator::set_base_acceleration`] (external
 //! input), [`Simulator::set_continuous_states`], then any of [`Simulator::derivatives`],
 //! [`Simulator::event_indicators`], [`Simulator::outputs`]; at an accepted point
-//! [`Simulator::completed_integrator_step`]; at an event (the indicator changed sign, or the time
-//! reached [`Simulator::next_time_event`]) [`Simulator::update_at_event`].
+//! [`Simulator::completed_integrator_step`]; at an event (the indicator changed sign, the time
+//! reached [`Simulator::next_time_event`], or the accepted point asked for one)
+//! [`Simulator::update_at_event`].
 
 use super::{Event, Simulator, StepError};
 use crate::params::{FrictionLaw, MAX_MAGNITUDE};
@@ -169,10 +170,19 @@ impl<T: Real> Simulator<T> {
 
     /// At a point the importer's solver accepted: the motion has gone on from the last switch,
     /// and the running peaks take the point's |x1|, |x2|, |x1 − x2| (under Model Exchange the
-    /// peaks are those of the accepted points and events).
-    pub fn completed_integrator_step(&mut self) {
+    /// peaks are those of the accepted points and events). Returns true if a transition is due
+    /// here though no event was taken: the importer then enters event mode (a step event). A
+    /// solver that locates the indicator's crossings never sees this; one that checks them
+    /// against a lagging time (fmpy's Euler evaluates them before it sets the step's end time)
+    /// would otherwise leave a mass stuck past its breakaway.
+    pub fn completed_integrator_step(&mut self) -> bool {
         self.s.just_switched = false;
         self.raise_peaks_now();
+        match self.s.mode {
+            Mode::SlipPos | Mode::SlipNeg => self.event_indicators()[0] < T::zero(),
+            Mode::Stick => self.mode_at_rest() != Mode::Stick,
+            Mode::Free => false,
+        }
     }
 
     fn raise_peaks_now(&mut self) {

@@ -23,8 +23,8 @@ guarded_fns! {
     fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status [EventMode] Instance::enter_continuous_time_mode;
     fn fmi2CompletedIntegratorStep(c: fmi2Component, _no_set_prior: fmi2Boolean, enter_event_mode: *mut fmi2Boolean,
         terminate: *mut fmi2Boolean) -> fmi2Status [ContinuousTimeMode] |i| {
-        i.completed_integrator_step()?;
-        put(enter_event_mode, fmi2False as fmi2Boolean, "enterEventMode")?;
+        let event = i.completed_integrator_step()?;
+        put(enter_event_mode, event as fmi2Boolean, "enterEventMode")?;
         put(terminate, fmi2False as fmi2Boolean, "terminateSimulation")
     };
     fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status [ME_TIME] |i| i.set_time(time);

@@ -34,8 +34,8 @@ guarded_fns! {
     fn fmi3EnterContinuousTimeMode(c: fmi3Instance) -> fmi3Status [EventMode] Instance::enter_continuous_time_mode;
     fn fmi3CompletedIntegratorStep(c: fmi3Instance, _no_set_prior: fmi3Boolean, enter_event_mode: *mut fmi3Boolean,
         terminate: *mut fmi3Boolean) -> fmi3Status [ContinuousTimeMode] |i| {
-        i.completed_integrator_step()?;
-        put(enter_event_mode, false, "enterEventMode")?;
+        let event = i.completed_integrator_step()?;
+        put(enter_event_mode, event, "enterEventMode")?;
         put(terminate, false, "terminateSimulation")
     };
     fn fmi3SetTime(c: fmi3Instance, time: fmi3Float64) -> fmi3Status [ME_TIME] |i| i.set_time(time);

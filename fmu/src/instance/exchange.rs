@@ -140,10 +140,10 @@ impl Instance {
     }
 
     /// fmi2CompletedIntegratorStep / fmi3CompletedIntegratorStep: an accepted point (the
-    /// running peaks take it). The model never asks for an event or the end here.
-    pub fn completed_integrator_step(&mut self) -> CallResult {
+    /// running peaks take it). Returns `enterEventMode`: true when a transition is due at this
+    /// point though the importer took no event (see the core's `completed_integrator_step`).
+    pub fn completed_integrator_step(&mut self) -> CallResult<bool> {
         self.model_exchange()?;
-        self.simulator()?.completed_integrator_step();
-        Ok(())
+        Ok(self.simulator()?.completed_integrator_step())
     }
 }
