@@ -77,6 +77,9 @@ struct Inst {
 
 impl Inst {
     fn new(name: &str, resources: Option<&str>) -> Inst {
+        Inst::of_type(name, resources, fmi2Type_fmi2CoSimulation)
+    }
+    fn of_type(name: &str, resources: Option<&str>, fmu_type: fmi2Type) -> Inst {
         let cb = Box::new(callbacks());
         let n = CString::new(name).unwrap();
         let g = CString::new(guid()).unwrap();
@@ -84,7 +87,7 @@ impl Inst {
         let c = unsafe {
             fmi().fmi2Instantiate(
                 n.as_ptr(),
-                fmi2Type_fmi2CoSimulation,
+                fmu_type,
                 g.as_ptr(),
                 r.as_ref().map_or(std::ptr::null(), |r| r.as_ptr()),
                 &*cb,
@@ -155,17 +158,11 @@ fn instantiate_checks_type_guid_callbacks_and_accepts_null_resources() {
     let g = CString::new(guid()).unwrap();
     let bad = CString::new("{00000000-0000-0000-0000-000000000000}").unwrap();
     unsafe {
-        let me = f.fmi2Instantiate(
-            n.as_ptr(),
-            fmi2Type_fmi2ModelExchange,
-            g.as_ptr(),
-            std::ptr::null(),
-            &cb,
-            0,
-            0,
-        );
-        assert!(me.is_null());
-        assert!(take_log("inst_checks").iter().any(|l| l.contains("fmuType")));
+        let neither = f.fmi2Instantiate(n.as_ptr(), 7, g.as_ptr(), std::ptr::null(), &cb, 0, 0);
+        assert!(neither.is_null());
+        assert!(take_log("inst_checks")
+            .iter()
+            .any(|l| l.contains("fmuType = 7 is neither fmi2ModelExchange")));
         let wrong = f.fmi2Instantiate(
             n.as_ptr(),
             fmi2Type_fmi2CoSimulation,
@@ -499,4 +496,112 @@ fn packaged_model_description_is_the_generated_one() {
             "extra/org.fmi-standard.fmi-ls-ref/FrictionIsolator_ref.csv",
         ],
     );
+}
+
+/// Model Exchange through the C API as an importer drives it: initialization ends in event
+/// mode, the event iteration, continuous-time mode, the time, states, derivatives and the
+/// indicator; every call out of order, wrong length, NULL or non-finite state is an error
+/// naming it that leaves the instance as it was; FMU states round-trip the continuous ones.
+#[test]
+fn model_exchange_calls_in_order_and_their_misuse() {
+    use isolator_core::continuous::STATE_COUNT;
+    let f = fmi();
+    let i = Inst::of_type("me", None, fmi2Type_fmi2ModelExchange);
+    let mut x = [0.0; STATE_COUNT];
+    let mut dx = [0.0; STATE_COUNT];
+    let mut z = [0.0; 1];
+    let mut info = fmi2EventInfo {
+        newDiscreteStatesNeeded: 1,
+        terminateSimulation: 1,
+        nominalsOfContinuousStatesChanged: 1,
+        valuesOfContinuousStatesChanged: 1,
+        nextEventTimeDefined: 0,
+        nextEventTime: 0.0,
+    };
+    let (mut enter, mut terminate) = (1, 1);
+    unsafe {
+        // Before initialization ends: no time, states or events.
+        i.expect_error(f.fmi2SetTime(i.c, 0.0), "illegal call sequence");
+        i.expect_error(f.fmi2NewDiscreteStates(i.c, &mut info), "illegal call sequence");
+        assert_eq!(i.set("F", 0.4), OK);
+        i.init();
+        // Event mode: the initial event iteration; the pulse end is the next time event.
+        i.expect_error(
+            f.fmi2SetContinuousStates(i.c, x.as_ptr(), STATE_COUNT),
+            "illegal call sequence",
+        );
+        i.expect_error(f.fmi2DoStep(i.c, 0.0, 0.1, 1), "a co-simulation function");
+        i.expect_error(f.fmi2NewDiscreteStates(i.c, std::ptr::null_mut()), "NULL");
+        assert_eq!(f.fmi2NewDiscreteStates(i.c, &mut info), OK);
+        let tp = Params::default().effective_pulse_duration();
+        assert_eq!(
+            (
+                info.newDiscreteStatesNeeded,
+                info.terminateSimulation,
+                info.nextEventTimeDefined,
+                info.nextEventTime
+            ),
+            (0, 0, 1, tp)
+        );
+        assert_eq!(f.fmi2EnterContinuousTimeMode(i.c), OK);
+        i.expect_error(f.fmi2NewDiscreteStates(i.c, &mut info), "illegal call sequence");
+        // Continuous-time mode: lengths, NULL, non-finite states and times are refused.
+        assert_eq!(f.fmi2GetContinuousStates(i.c, x.as_mut_ptr(), STATE_COUNT), OK);
+        assert_eq!(x, [0.0; STATE_COUNT], "at rest at t = 0");
+        i.expect_error(
+            f.fmi2GetContinuousStates(i.c, x.as_mut_ptr(), 3),
+            "3 continuous states passed, but the model has 7",
+        );
+        i.expect_error(f.fmi2GetDerivatives(i.c, std::ptr::null_mut(), STATE_COUNT), "NULL");
+        i.expect_error(
+            f.fmi2GetEventIndicators(i.c, z.as_mut_ptr(), 2),
+            "2 event indicators passed, but the model has 1",
+        );
+        i.expect_error(f.fmi2SetTime(i.c, -1.0), "before the start time");
+        i.expect_error(f.fmi2SetTime(i.c, f64::NAN), "time NaN");
+        let mut bad = x;
+        bad[2] = f64::NAN;
+        i.expect_error(f.fmi2SetContinuousStates(i.c, bad.as_ptr(), STATE_COUNT), "refused");
+        bad[2] = 1e13;
+        i.expect_error(f.fmi2SetContinuousStates(i.c, bad.as_ptr(), STATE_COUNT), "within 1e12");
+        assert_eq!(f.fmi2GetContinuousStates(i.c, x.as_mut_ptr(), STATE_COUNT), OK);
+        assert_eq!(x, [0.0; STATE_COUNT], "nothing taken from a refused call");
+        // The rates are the core's: a few Euler steps, and the outputs follow the states.
+        let h = 1e-3;
+        for k in 1..=100 {
+            assert_eq!(f.fmi2GetDerivatives(i.c, dx.as_mut_ptr(), STATE_COUNT), OK);
+            for (x, d) in x.iter_mut().zip(&dx) {
+                *x += h * d;
+            }
+            assert_eq!(f.fmi2SetTime(i.c, k as f64 * h), OK);
+            assert_eq!(f.fmi2SetContinuousStates(i.c, x.as_ptr(), STATE_COUNT), OK);
+            assert_eq!(f.fmi2GetEventIndicators(i.c, z.as_mut_ptr(), 1), OK);
+            assert!(z[0].is_finite());
+            assert_eq!(f.fmi2CompletedIntegratorStep(i.c, 1, &mut enter, &mut terminate), OK);
+            assert_eq!(terminate, 0);
+        }
+        assert_eq!(i.get("z1"), x[0]);
+        assert_eq!(i.get("x1"), x[0] + i.get("x_base"));
+        assert_eq!(i.get("der(z1)"), x[2], "der(z1) = w1");
+        i.expect_error(
+            f.fmi2CompletedIntegratorStep(i.c, 1, std::ptr::null_mut(), &mut terminate),
+            "NULL",
+        );
+        // An FMU state holds the continuous states and the mode.
+        let mut saved: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(f.fmi2GetFMUstate(i.c, &mut saved), OK);
+        let before = i.outputs();
+        let moved = x.map(|v| v + 0.01);
+        assert_eq!(f.fmi2SetContinuousStates(i.c, moved.as_ptr(), STATE_COUNT), OK);
+        assert_ne!(i.outputs(), before);
+        assert_eq!(f.fmi2SetFMUstate(i.c, saved), OK);
+        assert_eq!(i.outputs(), before, "restored bit for bit");
+        assert_eq!(f.fmi2FreeFMUstate(i.c, &mut saved), OK);
+        // Events again, then the end.
+        assert_eq!(f.fmi2EnterEventMode(i.c), OK);
+        assert_eq!(f.fmi2NewDiscreteStates(i.c, &mut info), OK);
+        assert_eq!(f.fmi2EnterContinuousTimeMode(i.c), OK);
+        assert_eq!(f.fmi2Terminate(i.c), OK);
+        i.expect_error(f.fmi2SetTime(i.c, 1.0), "illegal call sequence");
+    }
 }

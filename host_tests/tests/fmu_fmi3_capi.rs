@@ -779,3 +779,98 @@ fn packaged_model_description_is_the_generated_one() {
     );
     assert!(friction_isolator::model_description::fmi3_model_description().contains("fmiVersion=\"3.0\""));
 }
+
+/// fmi3UpdateDiscreteStates: (status, discreteStatesNeedUpdate, terminateSimulation,
+/// valuesOfContinuousStatesChanged, the next time event if defined).
+fn update_discrete_states(c: fmi3Instance) -> (fmi3Status, bool, bool, bool, Option<f64>) {
+    let (mut need, mut term, mut nominals, mut values, mut defined, mut next) = (true, true, true, true, false, 0.0);
+    let st = unsafe {
+        fmi().fmi3UpdateDiscreteStates(
+            c,
+            &mut need,
+            &mut term,
+            &mut nominals,
+            &mut values,
+            &mut defined,
+            &mut next,
+        )
+    };
+    (st, need, term, values, defined.then_some(next))
+}
+
+/// Model Exchange through the FMI 3.0 C API: the counts, the event iteration
+/// (fmi3UpdateDiscreteStates with the pulse end as the next time event), continuous-time mode,
+/// and the calls out of order or with wrong lengths or NULL, each an error naming it.
+#[test]
+fn model_exchange_calls_in_order_and_their_misuse() {
+    use isolator_core::continuous::STATE_COUNT;
+    let f = fmi();
+    let log = Box::new(Mutex::new(vec![]));
+    let (n, t) = (
+        CString::new("me3").unwrap(),
+        CString::new(instantiation_token()).unwrap(),
+    );
+    let env = &*log as *const Log as fmi3InstanceEnvironment;
+    let c = unsafe {
+        f.fmi3InstantiateModelExchange(
+            n.as_ptr(),
+            t.as_ptr(),
+            std::ptr::null(),
+            false,
+            false,
+            env,
+            Some(logger),
+        )
+    };
+    assert!(!c.is_null(), "{:?}", log.lock().unwrap());
+    let i = Inst { c, log };
+    let (mut nx, mut nz) = (0, 0);
+    let mut x = [0.0; STATE_COUNT];
+    let mut dx = [0.0; STATE_COUNT];
+    let (mut enter, mut stop) = (true, true);
+    let tp = Params::default().effective_pulse_duration();
+    unsafe {
+        assert_eq!(f.fmi3GetNumberOfContinuousStates(i.c, &mut nx), OK);
+        assert_eq!(f.fmi3GetNumberOfEventIndicators(i.c, &mut nz), OK);
+        assert_eq!((nx, nz), (STATE_COUNT, 1));
+        i.expect_error(f.fmi3GetNumberOfContinuousStates(i.c, std::ptr::null_mut()), "NULL");
+        i.expect_error(f.fmi3EnterContinuousTimeMode(i.c), "illegal call sequence");
+        i.init();
+        i.expect_error(
+            i.step(0.0, 0.1).0,
+            "a co-simulation function; this instance is a Model Exchange one",
+        );
+        assert_eq!(update_discrete_states(i.c), (OK, false, false, false, Some(tp)));
+        let (mut b, mut next) = (false, 0.0);
+        i.expect_error(
+            f.fmi3UpdateDiscreteStates(i.c, std::ptr::null_mut(), &mut b, &mut b, &mut b, &mut b, &mut next),
+            "discreteStatesNeedUpdate is NULL",
+        );
+        assert_eq!(f.fmi3EnterContinuousTimeMode(i.c), OK);
+        i.expect_error(update_discrete_states(i.c).0, "illegal call sequence");
+        i.expect_error(
+            f.fmi3GetContinuousStates(i.c, x.as_mut_ptr(), 2),
+            "2 continuous states passed",
+        );
+        let h = 1e-3;
+        for k in 1..=50 {
+            assert_eq!(
+                f.fmi3GetContinuousStateDerivatives(i.c, dx.as_mut_ptr(), STATE_COUNT),
+                OK
+            );
+            for (x, d) in x.iter_mut().zip(&dx) {
+                *x += h * d;
+            }
+            assert_eq!(f.fmi3SetTime(i.c, k as f64 * h), OK);
+            assert_eq!(f.fmi3SetContinuousStates(i.c, x.as_ptr(), STATE_COUNT), OK);
+            assert_eq!(f.fmi3CompletedIntegratorStep(i.c, true, &mut enter, &mut stop), OK);
+            assert!(!stop);
+        }
+        assert_eq!(i.get("w1"), x[2]);
+        assert_eq!(i.get("time"), 50.0 * h);
+        assert_eq!(f.fmi3EnterEventMode(i.c), OK);
+        assert_eq!(update_discrete_states(i.c).0, OK);
+        assert_eq!(f.fmi3EnterContinuousTimeMode(i.c), OK);
+        assert_eq!(f.fmi3Terminate(i.c), OK);
+    }
+}

@@ -8,7 +8,7 @@
 mod fmu_common;
 
 use fmu_common::*;
-use friction_isolator::model_description::feedthrough;
+use friction_isolator::model_description::{direct_dependencies, feedthrough};
 use isolator_core::{Params, Simulator};
 use serde_json::Value;
 use std::collections::BTreeSet;
@@ -166,16 +166,19 @@ fn declared_dependencies_are_what_a_change_of_a_known_changes() {
         // Outputs: the declaration is the crate's, with its dependenciesKind.
         let mut declared: BTreeSet<(String, String)> = BTreeSet::new();
         for o in out["outputs"].as_array().unwrap().iter().map(|o| o.as_str().unwrap()) {
-            let inputs = feedthrough(o);
-            let expected: BTreeSet<String> = inputs.iter().map(|(i, _)| i.to_string()).collect();
+            // The continuous states (Model Exchange) and the inputs it depends on directly.
+            let known = direct_dependencies(o);
+            let expected: BTreeSet<String> = known.iter().map(|(k, _)| k.to_string()).collect();
             assert_eq!(strings(&out["declared_outputs"][o]), expected, "{name}: {o}");
             let kinds = &out["declared_output_kinds"][o];
-            if inputs.is_empty() {
+            if known.is_empty() {
                 assert!(kinds.is_null(), "{name}: {o}");
             }
-            for (k, (input, kind)) in inputs.iter().enumerate() {
+            for (k, (known, kind)) in known.iter().enumerate() {
                 // fmpy lists the dependencies and their kinds in the file's order.
-                assert_eq!(kinds[k], *kind, "{name}: {o} on {input}");
+                assert_eq!(kinds[k], *kind, "{name}: {o} on {known}");
+            }
+            for (input, _) in feedthrough(o) {
                 declared.insert((o.to_string(), input.to_string()));
             }
         }
