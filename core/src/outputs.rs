@@ -36,8 +36,16 @@ pub const OUTPUTS: [OutputInfo; 16] = [
         "force of the friction interface on the friction mass",
     ),
     o("stuck", "", "1 while the friction mass sticks to the base, else 0"),
-    o("peak_x1", "m", "largest |x1| since t = 0"),
-    o("peak_x2", "m", "largest |x2| since t = 0"),
+    o(
+        "peak_x1",
+        "m",
+        "largest |x1| since t = 0 (exact in co-simulation; under Model Exchange the largest at the solver's accepted points and events)",
+    ),
+    o(
+        "peak_x2",
+        "m",
+        "largest |x2| since t = 0 (exact in co-simulation; under Model Exchange the largest at the solver's accepted points and events)",
+    ),
     o("dissipated_energy", "J", "work done by friction since t = 0"),
     o("events", "", "number of stick/slip transitions since t = 0"),
     o(

@@ -4,6 +4,8 @@
 //!
 //! The same for FMI 3.0 through the library of the FMI 3.0 FMU (second argument), with early
 //! return at stick-slip transitions, the logger counting through the instanceEnvironment.
+//! And a Model Exchange cycle through FMI 2.0: event iteration, Euler steps through the
+//! transitions (the FMU's step events), an FMU state, misuse, free.
 //!
 //! Usage: memcheck PATH/friction_isolator.so [PATH3/friction_isolator.so]
 
@@ -94,9 +96,78 @@ fn main() {
             fmi.fmi2FreeInstance(c);
         }
         println!("memcheck: 2 FMI 2.0 instantiate-simulate-free cycles done, peak_x1 = {peak} m");
+        model_exchange(&fmi, &functions);
     }
     if let Some(path3) = std::env::args().nth(2) {
         fmi3(&path3);
+    }
+}
+
+/// An FMI 2.0 Model Exchange cycle: fmpy's way with forward Euler steps of 1 ms over 8 s, the
+/// events the FMU asks for at the accepted points taken as they come.
+///
+/// # Safety
+/// `fmi` is our FMU's library.
+unsafe fn model_exchange(fmi: &Fmi2Binding, functions: &fmi2CallbackFunctions) {
+    use isolator_core::continuous::STATE_COUNT;
+    const OK: fmi2Status = fmi2Status_fmi2OK;
+    let name = CString::new("memcheck-me").unwrap();
+    let guid = CString::new(guid()).unwrap();
+    unsafe {
+        let c = fmi.fmi2Instantiate(
+            name.as_ptr(),
+            fmi2Type_fmi2ModelExchange,
+            guid.as_ptr(),
+            std::ptr::null(),
+            functions,
+            0,
+            0,
+        );
+        assert!(!c.is_null());
+        assert_eq!(fmi.fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, 8.0), OK);
+        assert_eq!(fmi.fmi2EnterInitializationMode(c), OK);
+        assert_eq!(fmi.fmi2SetReal(c, &vr("F"), 1, &0.4), OK);
+        assert_eq!(fmi.fmi2ExitInitializationMode(c), OK);
+        let mut info: fmi2EventInfo = std::mem::zeroed();
+        assert_eq!(fmi.fmi2NewDiscreteStates(c, &mut info), OK);
+        assert_eq!(fmi.fmi2EnterContinuousTimeMode(c), OK);
+        let (mut x, mut dx) = ([0.0; STATE_COUNT], [0.0; STATE_COUNT]);
+        let (mut enter, mut terminate, mut events) = (0, 0, 0);
+        let mut state: fmi2FMUstate = std::ptr::null_mut();
+        let h = 1e-3;
+        for k in 1..=8000 {
+            assert_eq!(fmi.fmi2GetContinuousStates(c, x.as_mut_ptr(), STATE_COUNT), OK);
+            assert_eq!(fmi.fmi2GetDerivatives(c, dx.as_mut_ptr(), STATE_COUNT), OK);
+            for (x, d) in x.iter_mut().zip(&dx) {
+                *x += h * d;
+            }
+            let t = (k as f64 * h).min(if info.nextEventTimeDefined != 0 {
+                info.nextEventTime
+            } else {
+                f64::MAX
+            });
+            assert_eq!(fmi.fmi2SetTime(c, t), OK);
+            assert_eq!(fmi.fmi2SetContinuousStates(c, x.as_ptr(), STATE_COUNT), OK);
+            assert_eq!(fmi.fmi2CompletedIntegratorStep(c, 1, &mut enter, &mut terminate), OK);
+            if enter != 0 || (info.nextEventTimeDefined != 0 && t >= info.nextEventTime) {
+                assert_eq!(fmi.fmi2EnterEventMode(c), OK);
+                assert_eq!(fmi.fmi2NewDiscreteStates(c, &mut info), OK);
+                assert_eq!(fmi.fmi2EnterContinuousTimeMode(c), OK);
+                events += 1;
+            }
+            if k == 4000 {
+                assert_eq!(fmi.fmi2GetFMUstate(c, &mut state), OK);
+            }
+        }
+        assert_eq!(fmi.fmi2SetFMUstate(c, state), OK);
+        assert_eq!(fmi.fmi2FreeFMUstate(c, &mut state), OK);
+        // Misuse is answered with errors, and logged.
+        assert_eq!(fmi.fmi2SetContinuousStates(c, x.as_ptr(), 3), fmi2Status_fmi2Error);
+        assert_eq!(fmi.fmi2DoStep(c, 0.0, 0.01, 1), fmi2Status_fmi2Error);
+        assert_eq!(fmi.fmi2Terminate(c), OK);
+        fmi.fmi2FreeInstance(c);
+        assert!(events > 0, "the run has events");
+        println!("memcheck: 1 FMI 2.0 Model Exchange cycle done, {events} events");
     }
 }
 
