@@ -77,6 +77,33 @@ fn fmpy_validation_finds_no_problems() {
     }
 }
 
+/// The FMU Manipulation Toolbox's checker (`fmutool -check`: the FMI schemas and its semantic
+/// checks of Model Exchange and co-simulation) passes both FMUs; it exits non-zero on any error.
+#[test]
+fn fmu_manipulation_toolbox_check_passes() {
+    let fmutool = python().with_file_name("fmutool");
+    for fmu in both() {
+        let out = Command::new(&fmutool)
+            .args(["-input"])
+            .arg(&fmu)
+            .arg("-check")
+            .output()
+            .unwrap_or_else(|e| panic!("cannot start {}: {e}", fmutool.display()));
+        let log = format!(
+            "{}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(out.status.success(), "{}: fmutool -check failed:\n{log}", fmu.display());
+        assert!(
+            log.contains("seems to be compliant") && log.contains("No semantic error"),
+            "{}:\n{log}",
+            fmu.display()
+        );
+        assert!(!log.contains("ERROR"), "{}:\n{log}", fmu.display());
+    }
+}
+
 #[test]
 fn ls_ref_manifest_validates_against_the_draft_schema_and_lists_every_file() {
     let schema = Path::new(env!("CARGO_MANIFEST_DIR")).join("schema");
