@@ -53,6 +53,8 @@ fuzz_target!(|calls: Vec<Call>| {
 #[derive(Default)]
 pub struct Session {
     pub live: Vec<Instance>,
+    /// The live instances made for Model Exchange (the others are co-simulation ones).
+    pub model_exchange: Vec<*mut c_void>,
     /// Every FMU state pointer the FMU handed out (also after it was freed).
     pub states: Vec<*mut c_void>,
     /// States serialized by the FMU, for deserialization with or without changes.
@@ -84,7 +86,15 @@ impl Session {
     /// Removes the instance `slot` picks (None: it picked NULL); the caller frees it.
     pub fn take(&mut self, slot: Slot) -> Option<Instance> {
         let k = slot.0 as usize % (self.live.len() + 1);
-        (k < self.live.len()).then(|| self.live.remove(k))
+        let inst = (k < self.live.len()).then(|| self.live.remove(k))?;
+        self.model_exchange.retain(|&c| c != inst.c);
+        Some(inst)
+    }
+
+    /// Is the instance `slot` picks a Model Exchange one?
+    pub fn is_model_exchange(&self, slot: Slot) -> bool {
+        let c = self.instance(slot);
+        !c.is_null() && self.model_exchange.contains(&c)
     }
 
     /// The state pointer `r` picks (NULL for a new one).
@@ -117,6 +127,7 @@ impl Session {
         fmi: Fmi,
         c: *mut c_void,
         right: bool,
+        model_exchange: bool,
         env: Box<Env>,
         callbacks: Option<Box<fmi2CallbackFunctions>>,
     ) {
@@ -126,6 +137,9 @@ impl Session {
             "{fmi:?}: an instantiation must succeed iff its arguments are right"
         );
         if !c.is_null() {
+            if model_exchange {
+                self.model_exchange.push(c);
+            }
             self.live.push(Instance { fmi, c, env, callbacks });
         }
     }

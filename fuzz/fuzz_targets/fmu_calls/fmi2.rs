@@ -46,11 +46,12 @@ pub fn call(s: &mut Session, call: &Call) -> bool {
                     *visible as fmi2Boolean,
                     *logging_on as fmi2Boolean,
                 );
+                let me = *fmu_type as fmi2Type == fmi2Type_fmi2ModelExchange;
                 let right = valid_name(name)
-                    && *fmu_type as fmi2Type == fmi2Type_fmi2CoSimulation
+                    && (me || *fmu_type as fmi2Type == fmi2Type_fmi2CoSimulation)
                     && is(guid, Version::Fmi2.token())
                     && matches!(callbacks, Callbacks::Logger);
-                s.instantiated(Fmi::V2, c, right, env, Some(cb));
+                s.instantiated(Fmi::V2, c, right, me, env, Some(cb));
             }
             Call::Setup2 {
                 slot,
@@ -163,15 +164,17 @@ pub fn call(s: &mut Session, call: &Call) -> bool {
                 fmi: crate::input::Fmi::V2,
                 slot,
                 which,
-            } => not_applicable(s.instance(*slot), *which),
+            } => not_applicable(s.instance(*slot), *which, s.is_model_exchange(*slot)),
             _ => return false,
         }
     }
     true
 }
 
-/// One of the FMI 2.0 functions this FMU does not provide, with valid arguments: never OK.
-unsafe fn not_applicable(c: *mut c_void, which: u8) {
+/// One of the FMI 2.0 functions this FMU does not provide (or, `which` 1 to 10, the Model
+/// Exchange ones), with valid arguments: never OK, but a Model Exchange function on a Model
+/// Exchange instance (`me`), which may be OK in its state (states of length 1 are not).
+unsafe fn not_applicable(c: *mut c_void, which: u8, me: bool) {
     let (mut x, mut b1, mut b2) = (0.0, 0, 0);
     let mut info = fmi2EventInfo::default();
     let s = unsafe {
@@ -199,9 +202,11 @@ unsafe fn not_applicable(c: *mut c_void, which: u8) {
             _ => f::fmi2CancelStep(c),
         }
     };
-    assert_ne!(
-        check2(s),
-        fmi2Status_fmi2OK,
-        "a function this FMU does not provide returned OK"
-    );
+    let status = check2(s);
+    if !(me && (1..=10).contains(&(which % 13))) {
+        assert_ne!(
+            status, fmi2Status_fmi2OK,
+            "a function this FMU does not provide returned OK"
+        );
+    }
 }

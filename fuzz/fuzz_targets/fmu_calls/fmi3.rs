@@ -68,12 +68,10 @@ pub fn call(s: &mut Session, call: &Call) -> bool {
                         None,
                     ),
                 };
-                let right = matches!(interface, Interface3::CoSimulation)
-                    && valid_name(name)
-                    && is(token, Version::Fmi3.token())
-                    && !event_mode_used
-                    && required.is_empty();
-                s.instantiated(Fmi::V3, c, right, env, None);
+                let me = matches!(interface, Interface3::ModelExchange);
+                let cs = matches!(interface, Interface3::CoSimulation) && !event_mode_used && required.is_empty();
+                let right = (me || cs) && valid_name(name) && is(token, Version::Fmi3.token());
+                s.instantiated(Fmi::V3, c, right, me, env, None);
             }
             Call::EnterInit3 {
                 slot,
@@ -138,7 +136,7 @@ pub fn call(s: &mut Session, call: &Call) -> bool {
                 fmi: crate::input::Fmi::V3,
                 slot,
                 which,
-            } => not_applicable(s.instance(*slot), *which),
+            } => not_applicable(s.instance(*slot), *which, s.is_model_exchange(*slot)),
             _ => return false,
         }
     }
@@ -236,8 +234,10 @@ unsafe fn set(s: &mut Session, slot: crate::input::Slot, ty: Type3, vrs: &[u32],
     check3(status);
 }
 
-/// One of the FMI 3.0 functions this FMU does not provide, with valid arguments: never OK.
-unsafe fn not_applicable(c: *mut c_void, which: u8) {
+/// One of the FMI 3.0 functions this FMU does not provide (or, `which` 0, 1 and 19 to 28, the
+/// Model Exchange ones), with valid arguments: never OK, but a Model Exchange function on a
+/// Model Exchange instance (`me`), which may be OK in its state.
+unsafe fn not_applicable(c: *mut c_void, which: u8, me: bool) {
     use std::ptr::{null, null_mut};
     let (mut b, mut x, mut n, mut q) = ([false; 6], 0.0, 0usize, 0 as fmi3IntervalQualifier);
     let (mut u1, mut u2) = (0u64, 0u64);
@@ -282,9 +282,12 @@ unsafe fn not_applicable(c: *mut c_void, which: u8) {
             _ => f::fmi3EnterEventMode(c),
         }
     };
-    assert_ne!(
-        check3(s),
-        fmi3Status_fmi3OK,
-        "a function this FMU does not provide returned OK"
-    );
+    let status = check3(s);
+    let exchange = matches!(which % 31, 0 | 1 | 19..=28 | 30);
+    if !(me && exchange) {
+        assert_ne!(
+            status, fmi3Status_fmi3OK,
+            "a function this FMU does not provide returned OK"
+        );
+    }
 }
