@@ -10,6 +10,7 @@
 //! reached [`Simulator::next_time_event`], or the accepted point asked for one)
 //! [`Simulator::update_at_event`].
 
+pub use super::jacobian::{Jacobian, KNOWNS, KNOWN_A_IN, KNOWN_COUNT, KNOWN_FRICTION};
 use super::{Event, Simulator, StepError};
 use crate::params::{FrictionLaw, MAX_MAGNITUDE};
 use crate::scalar::Real;
@@ -56,8 +57,10 @@ pub const STATE_COUNT: usize = CONTINUOUS_STATES.len();
 pub const EVENT_INDICATOR_COUNT: usize = 1;
 
 /// The positions of [`CONTINUOUS_STATES`] in the stepper's state vector (the base and the
-/// friction work live outside it).
-const RELATIVE: [usize; 4] = [Z1, Z2, V1, V2];
+/// friction work live outside it): the first four in place, so that a stepper index is also
+/// the state's.
+pub(super) const RELATIVE: [usize; 4] = [Z1, Z2, V1, V2];
+const _: () = assert!(Z1 == 0 && Z2 == 1 && V1 == 2 && V2 == 3);
 
 impl<T: Real> Simulator<T> {
     /// Sets the time (s since the start) the next rates and outputs are for. While the pulse
@@ -111,7 +114,7 @@ impl<T: Real> Simulator<T> {
         }
         if m.params.friction_law != FrictionLaw::Coulomb {
             // The mode matrix holds no friction for the smoothed laws.
-            d[if m.fv == V1 { 2 } else { 3 }] += friction / m.fm;
+            d[m.fv] += friction / m.fm;
         }
         (d[4], d[5]) = (vb, ab);
         // Friction work rate: the force against the relative motion, −f·v ≥ 0.

@@ -19,6 +19,7 @@
 //! what all of them precompute.
 
 pub mod continuous;
+mod jacobian;
 mod kinematics;
 mod peaks;
 pub(crate) mod screen;
