@@ -11,6 +11,7 @@
 
 use fmi_sys::fmi2::*;
 use friction_isolator::model_description::guid;
+use friction_isolator::variables::VR_STATES;
 use std::ffi::CString;
 
 /// The value reference of the variable `name` (the FMU's own table, as its XML declares it).
@@ -104,7 +105,8 @@ fn main() {
 }
 
 /// An FMI 2.0 Model Exchange cycle: fmpy's way with forward Euler steps of 1 ms over 8 s, the
-/// events the FMU asks for at the accepted points taken as they come.
+/// events the FMU asks for at the accepted points taken as they come, and a directional
+/// derivative every second.
 ///
 /// # Safety
 /// `fmi` is our FMU's library.
@@ -157,6 +159,23 @@ unsafe fn model_exchange(fmi: &Fmi2Binding, functions: &fmi2CallbackFunctions) {
             }
             if k == 4000 {
                 assert_eq!(fmi.fmi2GetFMUstate(c, &mut state), OK);
+            }
+            if k % 1000 == 0 {
+                // The Jacobian of the rates with respect to the states.
+                let (rates, states): (Vec<u32>, Vec<u32>) = (0..STATE_COUNT as u32)
+                    .map(|s| (VR_STATES + STATE_COUNT as u32 + s, VR_STATES + s))
+                    .unzip();
+                let (seed, mut column) = ([1.0; STATE_COUNT], [0.0; STATE_COUNT]);
+                let s = fmi.fmi2GetDirectionalDerivative(
+                    c,
+                    rates.as_ptr(),
+                    STATE_COUNT,
+                    states.as_ptr(),
+                    STATE_COUNT,
+                    seed.as_ptr(),
+                    column.as_mut_ptr(),
+                );
+                assert_eq!(s, OK);
             }
         }
         assert_eq!(fmi.fmi2SetFMUstate(c, state), OK);

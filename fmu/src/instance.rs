@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 use std::sync::OnceLock;
 
 mod exchange;
+mod jacobian;
 pub use exchange::EventInfo;
 
 /// Status of a call, the FMI meaning.
@@ -87,7 +88,12 @@ pub type CallResult<T = ()> = Result<T, Failure>;
 
 /// An error that leaves the instance as it was.
 pub fn error<T>(msg: impl Into<String>) -> CallResult<T> {
-    Err((Status::Error, msg.into()))
+    Err(failure(msg))
+}
+
+/// The [`Failure`] of [`error`], for `map_err`.
+pub fn failure(msg: impl Into<String>) -> Failure {
+    (Status::Error, msg.into())
 }
 
 /// A state of the FMI state machine (co-simulation: StepComplete; Model Exchange: EventMode
@@ -318,14 +324,14 @@ fn run_error(setup: &Setup, e: isolator_core::ParamError) -> String {
 /// A simulator for `setup` at rest (held input applied), or in `state`.
 fn build(setup: &Setup, state: Option<&isolator_core::State<f64>>) -> CallResult<Simulator<f64>> {
     let h = setup.h.unwrap_or_else(|| nominal_step(&setup.params));
-    let mut sim = Simulator::<f64>::new(&setup.run_params(), h).map_err(|e| (Status::Error, run_error(setup, e)))?;
+    let mut sim = Simulator::<f64>::new(&setup.run_params(), h).map_err(|e| failure(run_error(setup, e)))?;
     if setup.params.excitation == Excitation::External {
         sim.set_base_acceleration(setup.a_in)
-            .map_err(|e| (Status::Error, e.to_string()))?;
+            .map_err(|e| failure(e.to_string()))?;
     }
     if let Some(s) = state {
         sim.set_state(s)
-            .map_err(|e| (Status::Error, format!("the saved state is refused: {e}")))?;
+            .map_err(|e| failure(format!("the saved state is refused: {e}")))?;
     }
     Ok(sim)
 }
@@ -569,7 +575,7 @@ impl Instance {
                     setup
                         .params
                         .set_index(i, *value)
-                        .map_err(|e| (Status::Error, format!("`{}` = {value} rejected: {e}", var.name)))?;
+                        .map_err(|e| failure(format!("`{}` = {value} rejected: {e}", var.name)))?;
                     fixed_changed |= var.variability != Variability::Tunable;
                     // F alone changes the constant column only (Simulator::set_friction, below).
                     retune |= var.name != "F" && setup.params.get_index(i) != before;
@@ -660,14 +666,13 @@ impl Instance {
         } else {
             let f = setup.run_params().F;
             if f != next.params().F {
-                next.set_friction(f)
-                    .map_err(|e| (Status::Error, run_error(&setup, e)))?;
+                next.set_friction(f).map_err(|e| failure(run_error(&setup, e)))?;
             }
         }
         if input_changed && setup.params.excitation == Excitation::External {
             // Direct feedthrough: the outputs at the current time see the new input at once.
             next.set_base_acceleration(setup.a_in)
-                .map_err(|e| (Status::Error, e.to_string()))?;
+                .map_err(|e| failure(e.to_string()))?;
         }
         self.sim = Some(next);
         self.setup = setup;
@@ -743,7 +748,7 @@ impl Instance {
                 (StepError::TooLong, Ok(work)) => format!("{e}: {work}"),
                 _ => e.to_string(),
             };
-            (Status::Error, format!("step of {dt} s at t = {now} s: {why}"))
+            failure(format!("step of {dt} s at t = {now} s: {why}"))
         };
         let (advanced, early_return) = if early {
             let adv = sim.advance_until_event(dt, a0, a0 + der * dt).map_err(failed)?;
@@ -839,7 +844,7 @@ pub fn serialize(saved: &Saved, token: &str) -> CallResult<Vec<u8>> {
         guid: token.to_string(),
         saved: saved.clone(),
     })
-    .map_err(|e| (Status::Error, format!("cannot serialize the FMU state: {e}")))?;
+    .map_err(|e| failure(format!("cannot serialize the FMU state: {e}")))?;
     let mut out = Vec::with_capacity(payload.len() + 14);
     out.extend_from_slice(STATE_MAGIC);
     out.extend_from_slice(&STATE_FORMAT_VERSION.to_le_bytes());
@@ -851,7 +856,7 @@ pub fn serialize(saved: &Saved, token: &str) -> CallResult<Vec<u8>> {
 
 /// Parses bytes made by [`serialize`] with the same `token`; anything else is rejected with the reason.
 pub fn deserialize(bytes: &[u8], token: &str) -> CallResult<Saved> {
-    let bad = |why: String| (Status::Error, format!("serialized FMU state rejected: {why}"));
+    let bad = |why: String| failure(format!("serialized FMU state rejected: {why}"));
     if bytes.len() < 14 {
         return Err(bad(format!("{} bytes is shorter than the 14-byte frame", bytes.len())));
     }

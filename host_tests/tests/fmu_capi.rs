@@ -105,6 +105,10 @@ impl Inst {
     fn set(&self, name: &str, v: f64) -> fmi2Status {
         unsafe { fmi().fmi2SetReal(self.c, &vr(name), 1, &v) }
     }
+    /// Sets an enumeration (an fmi2Integer).
+    fn set_option(&self, name: &str, v: i32) -> fmi2Status {
+        unsafe { fmi().fmi2SetInteger(self.c, &vr(name), 1, &v) }
+    }
     fn get(&self, name: &str) -> f64 {
         let mut v = f64::NAN;
         assert_eq!(
@@ -291,10 +295,6 @@ fn every_misuse_is_an_error_with_a_log_line() {
             "a Model Exchange function; this instance is a co-simulation one",
         );
         i.expect_error(f.fmi2CancelStep(i.c), "not supported");
-        i.expect_error(
-            f.fmi2GetDirectionalDerivative(i.c, std::ptr::null(), 0, std::ptr::null(), 0, std::ptr::null(), &mut x),
-            "not supported",
-        );
         let mut t = 0.0;
         assert_eq!(
             f.fmi2GetRealStatus(i.c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut t),
@@ -604,4 +604,145 @@ fn model_exchange_calls_in_order_and_their_misuse() {
         assert_eq!(f.fmi2Terminate(i.c), OK);
         i.expect_error(f.fmi2SetTime(i.c, 1.0), "illegal call sequence");
     }
+}
+
+/// fmi2GetDirectionalDerivative against central finite differences of fmi2GetDerivatives and
+/// the outputs, through the C API alone (`fmu_common::jacobian`): every state derivative and
+/// real output with respect to every state and both inputs, stuck and sliding (external input,
+/// friction from F_command); then its misuse, and the same call on a co-simulation instance.
+#[test]
+fn directional_derivatives_are_the_finite_differences_of_the_rates_and_outputs() {
+    use fmu_common::jacobian::{check_columns, unknowns_and_knowns, Access};
+    use friction_isolator::model_description::fmi2_variables;
+    use friction_isolator::variables::{Source, VARIABLES};
+    let f = fmi();
+    let (unknowns, knowns) = unknowns_and_knowns(fmi2_variables());
+    assert_eq!(knowns.len(), 9, "7 states, a_in and F_command");
+    let i = Inst::of_type("jacobian", None, fmi2Type_fmi2ModelExchange);
+    let get = |vrs: &[u32]| {
+        let mut v = vec![0.0; vrs.len()];
+        assert_eq!(
+            unsafe { f.fmi2GetReal(i.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()) },
+            OK
+        );
+        v
+    };
+    // The column of known `k`: J·e_k.
+    let column = |k: usize| {
+        let mut seed = vec![0.0; knowns.len()];
+        seed[k] = 1.0;
+        let mut out = vec![f64::NAN; unknowns.len()];
+        let s = unsafe {
+            f.fmi2GetDirectionalDerivative(
+                i.c,
+                unknowns.as_ptr(),
+                unknowns.len(),
+                knowns.as_ptr(),
+                knowns.len(),
+                seed.as_ptr(),
+                out.as_mut_ptr(),
+            )
+        };
+        assert_eq!(s, OK);
+        out
+    };
+    let mut modes = Vec::new();
+    unsafe {
+        i.expect_error(
+            f.fmi2GetDirectionalDerivative(i.c, unknowns.as_ptr(), 1, knowns.as_ptr(), 1, &1.0, &mut 0.0),
+            "illegal call sequence",
+        );
+        // The external input (excitation 0), the friction force from F_command.
+        for (name, v) in [("excitation", 0), ("friction_source", 1)] {
+            assert_eq!(i.set_option(name, v), OK, "{name}");
+        }
+        for (name, v) in [("F_command", 0.8), ("c1", 0.05), ("c2", 0.02)] {
+            assert_eq!(i.set(name, v), OK, "{name}");
+        }
+        assert_eq!(i.set("a_in", 3.0), OK);
+        i.init();
+        let mut info = fmi2EventInfo::default();
+        assert_eq!(f.fmi2NewDiscreteStates(i.c, &mut info), OK);
+        assert_eq!(f.fmi2EnterContinuousTimeMode(i.c), OK);
+        // Euler steps of a cosine input; at each 25th point the derivatives are checked.
+        let (h, mut x, mut dx) = (1e-3, [0.0; 7], [0.0; 7]);
+        let (mut enter, mut terminate) = (0, 0);
+        for k in 1..=1500 {
+            let t = k as f64 * h;
+            assert_eq!(f.fmi2GetDerivatives(i.c, dx.as_mut_ptr(), 7), OK);
+            for (x, d) in x.iter_mut().zip(&dx) {
+                *x += h * d;
+            }
+            assert_eq!(f.fmi2SetTime(i.c, t), OK);
+            assert_eq!(i.set("a_in", 3.0 * (3.0 * t).cos()), OK);
+            assert_eq!(f.fmi2SetContinuousStates(i.c, x.as_ptr(), 7), OK);
+            assert_eq!(f.fmi2CompletedIntegratorStep(i.c, 1, &mut enter, &mut terminate), OK);
+            if enter != 0 {
+                assert_eq!(f.fmi2EnterEventMode(i.c), OK);
+                assert_eq!(f.fmi2NewDiscreteStates(i.c, &mut info), OK);
+                assert_eq!(f.fmi2EnterContinuousTimeMode(i.c), OK);
+                assert_eq!(f.fmi2GetContinuousStates(i.c, x.as_mut_ptr(), 7), OK);
+            }
+            if k % 25 != 0 {
+                continue;
+            }
+            modes.push(i.get("stuck"));
+            let set = |known: u32, v: f64| match VARIABLES[known as usize].source {
+                Source::ContinuousState(state) => {
+                    let mut y = x;
+                    y[state] = v;
+                    assert_eq!(f.fmi2SetContinuousStates(i.c, y.as_ptr(), 7), OK);
+                }
+                _ => assert_eq!(f.fmi2SetReal(i.c, &known, 1, &v), OK),
+            };
+            let columns: Vec<Vec<f64>> = (0..knowns.len()).map(column).collect();
+            let access = Access {
+                unknowns: &|| get(&unknowns),
+                set: &set,
+            };
+            check_columns(t, &unknowns, &knowns, &get(&knowns), &columns, access);
+        }
+        assert!(
+            modes.contains(&0.0) && modes.contains(&1.0),
+            "stuck and sliding: {modes:?}"
+        );
+
+        // Misuse: the wrong kinds of variable, NULL arrays, a seed that is not finite.
+        let (der_w1, w1, mut out) = (vr("der(w1)"), vr("w1"), 0.0);
+        i.expect_error(
+            f.fmi2GetDirectionalDerivative(i.c, &vr("m1"), 1, &w1, 1, &1.0, &mut out),
+            "unknown `m1` (value reference",
+        );
+        i.expect_error(
+            f.fmi2GetDirectionalDerivative(i.c, &der_w1, 1, &vr("x1"), 1, &1.0, &mut out),
+            "known `x1` (value reference",
+        );
+        i.expect_error(
+            f.fmi2GetDirectionalDerivative(i.c, &der_w1, 1, &w1, 1, std::ptr::null(), &mut out),
+            "dvKnown is NULL",
+        );
+        i.expect_error(
+            f.fmi2GetDirectionalDerivative(i.c, &der_w1, 1, &w1, 1, &1.0, std::ptr::null_mut()),
+            "dvUnknown is NULL",
+        );
+        i.expect_error(
+            f.fmi2GetDirectionalDerivative(i.c, &der_w1, 1, &w1, 1, &f64::NAN, &mut out),
+            "seed[0] = NaN is not finite",
+        );
+        i.expect_error(
+            f.fmi2GetDirectionalDerivative(i.c, &9999, 1, &w1, 1, &1.0, &mut out),
+            "9999",
+        );
+    }
+    // Co-simulation: the outputs' direct dependence on the inputs (a1 = a_in while stuck, in
+    // configuration 1 with enough friction to hold).
+    let cs = Inst::new("jacobian-cs", None);
+    for (name, v) in [("configuration", 1), ("excitation", 0)] {
+        assert_eq!(cs.set_option(name, v), OK, "{name}");
+    }
+    assert_eq!(cs.set("F", 50.0), OK);
+    cs.init();
+    let mut d = f64::NAN;
+    let s = unsafe { f.fmi2GetDirectionalDerivative(cs.c, &vr("a1"), 1, &vr("a_in"), 1, &1.0, &mut d) };
+    assert_eq!((s, d), (OK, 1.0), "a stuck mass moves with the base");
 }

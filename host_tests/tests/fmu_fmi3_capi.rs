@@ -71,6 +71,8 @@ struct Instantiation<'a> {
     logging_on: bool,
     event_mode_used: bool,
     early_return_allowed: bool,
+    /// fmi3InstantiateModelExchange (its arguments are the above less the co-simulation ones).
+    model_exchange: bool,
     /// The instanceEnvironment the [`logger`] writes to; None: no logger, a NULL environment.
     log: Option<&'a Log>,
 }
@@ -85,6 +87,7 @@ impl<'a> Instantiation<'a> {
             logging_on: false,
             event_mode_used: false,
             early_return_allowed: false,
+            model_exchange: false,
             log,
         }
     }
@@ -100,6 +103,12 @@ impl<'a> Instantiation<'a> {
         let env = self
             .log
             .map_or(std::ptr::null_mut(), |l| l as *const Log as fmi3InstanceEnvironment);
+        let logger = self.log.map(|_| logger as _);
+        if self.model_exchange {
+            return unsafe {
+                fmi().fmi3InstantiateModelExchange(n.as_ptr(), ptr(&t), ptr(&r), false, self.logging_on, env, logger)
+            };
+        }
         unsafe {
             fmi().fmi3InstantiateCoSimulation(
                 n.as_ptr(),
@@ -112,7 +121,7 @@ impl<'a> Instantiation<'a> {
                 std::ptr::null(),
                 0,
                 env,
-                self.log.map(|_| logger as _),
+                logger,
                 None,
             )
         }
@@ -124,10 +133,18 @@ impl Inst {
         Self::with_resources(name, None, early)
     }
     fn with_resources(name: &str, resources: Option<&str>, early: bool) -> Inst {
+        Self::of(name, resources, early, false)
+    }
+    fn model_exchange(name: &str) -> Inst {
+        Self::of(name, None, false, true)
+    }
+    /// An instance made as [`Instantiation::new`] with these options, logging to its own log.
+    fn of(name: &str, resources: Option<&str>, early: bool, model_exchange: bool) -> Inst {
         let log = Box::new(Mutex::new(vec![]));
         let c = Instantiation {
             resource_path: resources,
             early_return_allowed: early,
+            model_exchange,
             ..Instantiation::new(name, Some(&log))
         }
         .create();
@@ -312,15 +329,11 @@ fn instantiate_checks_token_and_options_and_accepts_null_resources_and_logger() 
         .create()
         .is_null());
         assert!(take().iter().any(|l| l.contains("eventModeUsed")));
-        let me = f.fmi3InstantiateModelExchange(
-            n.as_ptr(),
-            t.as_ptr(),
-            std::ptr::null(),
-            false,
-            false,
-            env,
-            Some(logger),
-        );
+        let me = Instantiation {
+            model_exchange: true,
+            ..checks()
+        }
+        .create();
         assert!(!me.is_null(), "Model Exchange is provided");
         f.fmi3FreeInstance(me);
         let se = f.fmi3InstantiateScheduledExecution(
@@ -462,20 +475,6 @@ fn every_misuse_is_an_error_with_a_log_message() {
         i.expect_error(
             f.fmi3GetContinuousStates(i.c, &mut x, 1),
             "a Model Exchange function; this instance is a co-simulation one",
-        );
-        i.expect_error(
-            f.fmi3GetDirectionalDerivative(
-                i.c,
-                std::ptr::null(),
-                0,
-                std::ptr::null(),
-                0,
-                std::ptr::null(),
-                0,
-                &mut x,
-                1,
-            ),
-            "not supported",
         );
         i.expect_error(
             f.fmi3GetOutputDerivatives(i.c, &vr("x1"), 1, &1, &mut x, 1),
@@ -805,25 +804,7 @@ fn update_discrete_states(c: fmi3Instance) -> (fmi3Status, bool, bool, bool, Opt
 fn model_exchange_calls_in_order_and_their_misuse() {
     use isolator_core::continuous::STATE_COUNT;
     let f = fmi();
-    let log = Box::new(Mutex::new(vec![]));
-    let (n, t) = (
-        CString::new("me3").unwrap(),
-        CString::new(instantiation_token()).unwrap(),
-    );
-    let env = &*log as *const Log as fmi3InstanceEnvironment;
-    let c = unsafe {
-        f.fmi3InstantiateModelExchange(
-            n.as_ptr(),
-            t.as_ptr(),
-            std::ptr::null(),
-            false,
-            false,
-            env,
-            Some(logger),
-        )
-    };
-    assert!(!c.is_null(), "{:?}", log.lock().unwrap());
-    let i = Inst { c, log };
+    let i = Inst::model_exchange("me3");
     let (mut nx, mut nz) = (0, 0);
     let mut x = [0.0; STATE_COUNT];
     let mut dx = [0.0; STATE_COUNT];
@@ -872,5 +853,156 @@ fn model_exchange_calls_in_order_and_their_misuse() {
         assert_eq!(update_discrete_states(i.c).0, OK);
         assert_eq!(f.fmi3EnterContinuousTimeMode(i.c), OK);
         assert_eq!(f.fmi3Terminate(i.c), OK);
+    }
+}
+
+/// fmi3GetDirectionalDerivative against central finite differences of the state derivatives
+/// and the outputs, through the C API alone (`fmu_common::jacobian`), stuck and sliding (external input, friction from
+/// F_command); fmi3GetAdjointDerivative is its transpose bit for bit; then their misuse.
+#[test]
+fn directional_and_adjoint_derivatives_are_the_finite_differences_and_their_transpose() {
+    use fmu_common::jacobian::{check_columns, unknowns_and_knowns, Access};
+    use friction_isolator::variables::{Source, VARIABLES};
+    let f = fmi();
+    let (unknowns, knowns) = unknowns_and_knowns(VARIABLES.iter());
+    let (nu, nk) = (unknowns.len(), knowns.len());
+    let i = Inst::model_exchange("jacobian3");
+    let get = |vrs: &[u32]| {
+        let mut v = vec![0.0; vrs.len()];
+        assert_eq!(
+            unsafe { f.fmi3GetFloat64(i.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr(), v.len()) },
+            OK
+        );
+        v
+    };
+    // J by columns (directional, seed e_k) and by rows (adjoint, seed e_r): the two functions
+    // have one signature, the seed's and the sensitivity's lengths swapped.
+    type Partials = unsafe fn(
+        &Fmi3Binding,
+        fmi3Instance,
+        *const u32,
+        usize,
+        *const u32,
+        usize,
+        *const f64,
+        usize,
+        *mut f64,
+        usize,
+    ) -> fmi3Status;
+    let partials = |function: Partials, at: usize, (n_seed, n_out): (usize, usize)| {
+        let seed: Vec<f64> = (0..n_seed).map(|j| (j == at) as u8 as f64).collect();
+        let mut out = vec![f64::NAN; n_out];
+        let s = unsafe {
+            function(
+                f,
+                i.c,
+                unknowns.as_ptr(),
+                nu,
+                knowns.as_ptr(),
+                nk,
+                seed.as_ptr(),
+                n_seed,
+                out.as_mut_ptr(),
+                n_out,
+            )
+        };
+        assert_eq!(s, OK);
+        out
+    };
+    let directional = |k: usize| partials(Fmi3Binding::fmi3GetDirectionalDerivative, k, (nk, nu));
+    let adjoint = |r: usize| partials(Fmi3Binding::fmi3GetAdjointDerivative, r, (nu, nk));
+    let mut modes = Vec::new();
+    unsafe {
+        // The external input (excitation 0), the friction force from F_command.
+        for (name, v) in [
+            ("excitation", 0.0),
+            ("friction_source", 1.0),
+            ("F_command", 0.8),
+            ("c1", 0.05),
+        ] {
+            i.set_param(name, v);
+        }
+        assert_eq!(i.set("a_in", 3.0), OK);
+        i.init();
+        assert_eq!(update_discrete_states(i.c).0, OK);
+        assert_eq!(f.fmi3EnterContinuousTimeMode(i.c), OK);
+        let (h, mut x, mut dx) = (1e-3, [0.0; 7], [0.0; 7]);
+        let (mut enter, mut stop) = (false, false);
+        for k in 1..=1500 {
+            let t = k as f64 * h;
+            assert_eq!(f.fmi3GetContinuousStateDerivatives(i.c, dx.as_mut_ptr(), 7), OK);
+            for (x, d) in x.iter_mut().zip(&dx) {
+                *x += h * d;
+            }
+            assert_eq!(f.fmi3SetTime(i.c, t), OK);
+            assert_eq!(i.set("a_in", 3.0 * (3.0 * t).cos()), OK);
+            assert_eq!(f.fmi3SetContinuousStates(i.c, x.as_ptr(), 7), OK);
+            assert_eq!(f.fmi3CompletedIntegratorStep(i.c, true, &mut enter, &mut stop), OK);
+            if enter {
+                assert_eq!(f.fmi3EnterEventMode(i.c), OK);
+                assert_eq!(update_discrete_states(i.c).0, OK);
+                assert_eq!(f.fmi3EnterContinuousTimeMode(i.c), OK);
+                assert_eq!(f.fmi3GetContinuousStates(i.c, x.as_mut_ptr(), 7), OK);
+            }
+            if k % 50 != 0 {
+                continue;
+            }
+            modes.push(i.get("stuck"));
+            let set = |known: u32, v: f64| match VARIABLES[known as usize].source {
+                Source::ContinuousState(state) => {
+                    let mut y = x;
+                    y[state] = v;
+                    assert_eq!(f.fmi3SetContinuousStates(i.c, y.as_ptr(), 7), OK);
+                }
+                _ => assert_eq!(f.fmi3SetFloat64(i.c, &known, 1, &v, 1), OK),
+            };
+            let columns: Vec<Vec<f64>> = (0..nk).map(directional).collect();
+            for r in 0..nu {
+                let row: Vec<f64> = columns.iter().map(|c| c[r]).collect();
+                assert_eq!(adjoint(r), row, "t = {t}: the adjoint's row {r} is the transpose");
+            }
+            let access = Access {
+                unknowns: &|| get(&unknowns),
+                set: &set,
+            };
+            check_columns(t, &unknowns, &knowns, &get(&knowns), &columns, access);
+        }
+        assert!(
+            modes.contains(&0.0) && modes.contains(&1.0),
+            "stuck and sliding: {modes:?}"
+        );
+
+        // Misuse: lengths that do not match, the wrong kinds of variable, NULL arrays.
+        let (der_w1, w1, mut out) = (vr("der(w1)"), vr("w1"), [0.0; 2]);
+        i.expect_error(
+            f.fmi3GetDirectionalDerivative(i.c, &der_w1, 1, &w1, 1, [1.0; 2].as_ptr(), 2, out.as_mut_ptr(), 1),
+            "2 seed and 1 sensitivity values passed, but the call needs 1 and 1",
+        );
+        i.expect_error(
+            f.fmi3GetAdjointDerivative(i.c, &der_w1, 1, &w1, 1, &1.0, 1, out.as_mut_ptr(), 2),
+            "1 seed and 2 sensitivity values passed, but the call needs 1 and 1",
+        );
+        i.expect_error(
+            f.fmi3GetDirectionalDerivative(
+                i.c,
+                &vr("early_return_at_events"),
+                1,
+                &w1,
+                1,
+                &1.0,
+                1,
+                out.as_mut_ptr(),
+                1,
+            ),
+            "unknown `early_return_at_events` (value reference",
+        );
+        i.expect_error(
+            f.fmi3GetAdjointDerivative(i.c, &der_w1, 1, &vr("time"), 1, &1.0, 1, out.as_mut_ptr(), 1),
+            "known `time` (value reference",
+        );
+        i.expect_error(
+            f.fmi3GetDirectionalDerivative(i.c, std::ptr::null(), 1, &w1, 1, &1.0, 1, out.as_mut_ptr(), 1),
+            "unknowns is NULL",
+        );
     }
 }

@@ -86,16 +86,18 @@ fn root_element(fmi_version: &str, token_attribute: &str, description: &str, mor
 // `der(a_in)` (FMI 3.0) acts only over the next doStep: no output depends on it directly.
 //
 // A new F_command (with friction_source = 1) goes to `Simulator::set_friction` at once: while
-// sliding the friction force is ∓F_command (a factor of the mode: "discrete"), and with it a1
-// (configuration 1), a2 (configuration 2) and base_force; a stuck mass breaks loose at once when
-// the new static friction cannot hold it, which changes stuck and events ("dependent").
+// sliding the friction force is ∓F_command (a factor of the mode), with a smoothed law
+// −F_command·g(a·v) (a factor that moves with the velocity: so "dependent" for every law), and
+// with it a1 (configuration 1), a2 (configuration 2) and base_force; a stuck mass breaks loose
+// at once when the new static friction cannot hold it, which changes stuck and events
+// ("dependent").
 
 /// The inputs the output named `name` depends on directly, each with its dependenciesKind
 /// (empty: it depends on the inputs only through the state).
 pub fn feedthrough(name: &str) -> &'static [(&'static str, &'static str)] {
     match name {
         "a_base" => &[("a_in", "fixed")],
-        "a1" | "a2" | "friction_force" | "base_force" => &[("a_in", "discrete"), ("F_command", "discrete")],
+        "a1" | "a2" | "friction_force" | "base_force" => &[("a_in", "discrete"), ("F_command", "dependent")],
         "stuck" | "events" => &[("a_in", "dependent"), ("F_command", "dependent")],
         _ => &[],
     }
@@ -394,14 +396,14 @@ fn fmi2_template(table: &[Variable]) -> String {
         "  <ModelExchange modelIdentifier=\"{MODEL_IDENTIFIER}\" needsExecutionTool=\"false\" \
          completedIntegratorStepNotNeeded=\"false\"\n    \
          canBeInstantiatedOnlyOncePerProcess=\"false\" canNotUseMemoryManagementFunctions=\"true\"\n    \
-         canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"false\"/>"
+         canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"true\"/>"
     );
     let _ = writeln!(
         x,
         "  <CoSimulation modelIdentifier=\"{MODEL_IDENTIFIER}\" needsExecutionTool=\"false\" \
          canHandleVariableCommunicationStepSize=\"true\" canInterpolateInputs=\"true\" maxOutputDerivativeOrder=\"0\"\n    \
          canRunAsynchronuously=\"false\" canBeInstantiatedOnlyOncePerProcess=\"false\" canNotUseMemoryManagementFunctions=\"true\"\n    \
-         canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"false\"/>"
+         canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"true\"/>"
     );
     x.push_str(&unit_definitions(&units(fmi2_subset(table))));
     x.push_str(&log_categories_and_experiment());
@@ -547,16 +549,16 @@ fn fmi3_template(table: &[Variable]) -> String {
         x,
         "  <ModelExchange modelIdentifier=\"{MODEL_IDENTIFIER}\" needsExecutionTool=\"false\" \
          canBeInstantiatedOnlyOncePerProcess=\"false\"\n    \
-         canGetAndSetFMUState=\"true\" canSerializeFMUState=\"true\" providesDirectionalDerivatives=\"false\" \
-         providesAdjointDerivatives=\"false\"\n    \
+         canGetAndSetFMUState=\"true\" canSerializeFMUState=\"true\" providesDirectionalDerivatives=\"true\" \
+         providesAdjointDerivatives=\"true\"\n    \
          needsCompletedIntegratorStep=\"true\" providesEvaluateDiscreteStates=\"false\"/>"
     );
     let _ = writeln!(
         x,
         "  <CoSimulation modelIdentifier=\"{MODEL_IDENTIFIER}\" needsExecutionTool=\"false\" \
          canBeInstantiatedOnlyOncePerProcess=\"false\"\n    \
-         canGetAndSetFMUState=\"true\" canSerializeFMUState=\"true\" providesDirectionalDerivatives=\"false\" \
-         providesAdjointDerivatives=\"false\"\n    \
+         canGetAndSetFMUState=\"true\" canSerializeFMUState=\"true\" providesDirectionalDerivatives=\"true\" \
+         providesAdjointDerivatives=\"true\"\n    \
          canHandleVariableCommunicationStepSize=\"true\" maxOutputDerivativeOrder=\"0\" providesIntermediateUpdate=\"false\"\n    \
          mightReturnEarlyFromDoStep=\"true\" canReturnEarlyAfterIntermediateUpdate=\"false\" hasEventMode=\"{FMI3_HAS_EVENT_MODE}\" \
          providesEvaluateDiscreteStates=\"false\"/>"

@@ -9,10 +9,10 @@
 //! the states it is allowed in and its body, run through this module's `call`.
 //!
 //! - this file: status, logger, the guarded `call`, lifecycle and debug logging;
-//! - `values`: typed get/set; `state`: the six FMU-state functions;
+//! - `values`: typed get/set and the directional derivatives; `state`: the six FMU-state functions;
 //! - `cosim`: fmi2DoStep, input derivatives and the status queries;
 //! - `exchange`: Model Exchange (time, states, derivatives, event indicators, event mode);
-//! - `unsupported`: the functions that do not apply (directional and output derivatives);
+//! - `unsupported`: the functions that do not apply (output derivatives, asynchronous steps);
 //! - `exports`: [`EXPORTS`] and the compile-time check of every signature against the header.
 
 mod cosim;

@@ -3,17 +3,11 @@
 use super::*;
 use crate::ffi::not_applicable_fns;
 
-const NO_DIRECTIONAL: &str =
-    "providesDirectionalDerivative is false (the outputs are not differentiable at stick-slip transitions)";
 const NO_OUTPUT_DERIVATIVES: &str =
     "maxOutputDerivativeOrder is 0 (the outputs are not differentiable at stick-slip transitions)";
 const NOT_ASYNCHRONOUS: &str = "canRunAsynchronuously is false: fmi2DoStep always completes before it returns";
 
 not_applicable_fns! {
-    fn fmi2GetDirectionalDerivative(c: fmi2Component, _v_unknown: *const fmi2ValueReference, _n_unknown: usize,
-        _v_known: *const fmi2ValueReference, _n_known: usize, _dv_known: *const fmi2Real, _dv_unknown: *mut fmi2Real)
-        -> fmi2Status => NO_DIRECTIONAL;
-
     // Co-simulation
     fn fmi2GetRealOutputDerivatives(c: fmi2Component, _vr: *const fmi2ValueReference, _nvr: usize,
         _order: *const fmi2Integer, _value: *mut fmi2Real) -> fmi2Status => NO_OUTPUT_DERIVATIVES;

@@ -1,4 +1,5 @@
-//! Getting and setting values: Real and Integer variables; this FMU has no Boolean or String ones.
+//! Getting and setting values: Real and Integer variables (this FMU has no Boolean or String
+//! ones), and the partial derivatives of the reals.
 
 use super::*;
 use crate::ffi::{no_such_type, GET, SET};
@@ -12,6 +13,14 @@ guarded_fns! {
         [SET] |i| i.set_many(slice(vr, nvr, "vr")?, slice(value, nvr, "value")?, Kind::Real);
     fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Integer)
         -> fmi2Status [SET] |i| ffi::set_integers(i, slice(vr, nvr, "vr")?, slice(value, nvr, "value")?);
+
+    // The partial derivatives of the real outputs and the state derivatives with respect to the
+    // continuous states and the inputs, exact in the current mode.
+    fn fmi2GetDirectionalDerivative(c: fmi2Component, v_unknown: *const fmi2ValueReference, n_unknown: usize,
+        v_known: *const fmi2ValueReference, n_known: usize, dv_known: *const fmi2Real, dv_unknown: *mut fmi2Real)
+        -> fmi2Status [GET] |i| i.directional_derivative(slice(v_unknown, n_unknown, "vUnknown_ref")?,
+            slice(v_known, n_known, "vKnown_ref")?, slice(dv_known, n_known, "dvKnown")?,
+            slice_mut(dv_unknown, n_unknown, "dvUnknown")?);
 }
 
 /// Get and set of the types this FMU has no variables of: any value reference is an error.

@@ -10,7 +10,8 @@
 //! the states it is allowed in and its body, run through this module's `call`.
 //!
 //! - this file: status, logger, the guarded `call`, lifecycle and debug logging;
-//! - `values`: typed get/set; `state`: the six FMU-state functions; `cosim`: fmi3DoStep;
+//! - `values`: typed get/set, directional and adjoint derivatives; `state`: the six FMU-state
+//!   functions; `cosim`: fmi3DoStep;
 //! - `unsupported`: the functions that do not apply;
 //! - `exports`: [`EXPORTS`] and the compile-time check of every signature against the header.
 

@@ -6,8 +6,6 @@ use crate::ffi::not_applicable_fns;
 const NO_CLOCKS: &str = "this FMU has no clocks";
 const NO_DEPENDENCIES: &str =
     "providesPerElementDependencies is false: the dependencies are those of the ModelStructure";
-const NO_DERIVATIVES: &str =
-    "providesDirectionalDerivatives and providesAdjointDerivatives are false (the outputs are not differentiable at stick-slip transitions)";
 const NO_OUTPUT_DERIVATIVES: &str =
     "maxOutputDerivativeOrder is 0 (the outputs are not differentiable at stick-slip transitions)";
 const NO_STRUCTURAL: &str = "this FMU has no structural parameters (no configuration mode)";
@@ -50,12 +48,6 @@ not_applicable_fns! {
         => NO_DEPENDENCIES;
 
     // Derivatives
-    fn fmi3GetDirectionalDerivative(c: fmi3Instance, _unknowns: *const fmi3ValueReference, _n_unknowns: usize,
-        _knowns: *const fmi3ValueReference, _n_knowns: usize, _seed: *const fmi3Float64, _n_seed: usize,
-        _sensitivity: *mut fmi3Float64, _n_sensitivity: usize) -> fmi3Status => NO_DERIVATIVES;
-    fn fmi3GetAdjointDerivative(c: fmi3Instance, _unknowns: *const fmi3ValueReference, _n_unknowns: usize,
-        _knowns: *const fmi3ValueReference, _n_knowns: usize, _seed: *const fmi3Float64, _n_seed: usize,
-        _sensitivity: *mut fmi3Float64, _n_sensitivity: usize) -> fmi3Status => NO_DERIVATIVES;
     fn fmi3GetOutputDerivatives(c: fmi3Instance, _vr: *const fmi3ValueReference, _nvr: usize,
         _orders: *const fmi3Int32, _values: *mut fmi3Float64, _n: usize) -> fmi3Status => NO_OUTPUT_DERIVATIVES;
 

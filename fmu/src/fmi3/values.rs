@@ -1,5 +1,5 @@
-//! Getting and setting values: Float64, Int32 and Boolean variables; every other type (and
-//! Binary) has none in this FMU.
+//! Getting and setting values: Float64, Int32 and Boolean variables (every other type, and
+//! Binary, has none in this FMU), and the partial derivatives of the Float64s.
 
 use super::*;
 use crate::ffi::{no_such_type, GET, SET};
@@ -62,6 +62,19 @@ guarded_fns! {
         let (vr, v) = set(vr, nvr, values as *const u8, n)?;
         set_booleans(i, vr, v)
     };
+
+    // The partial derivatives of the Float64 outputs and the state derivatives with respect to
+    // the continuous states and the inputs, exact in the current mode: J·seed and seedᵀ·J.
+    fn fmi3GetDirectionalDerivative(c: fmi3Instance, unknowns: *const fmi3ValueReference, n_unknowns: usize,
+        knowns: *const fmi3ValueReference, n_knowns: usize, seed: *const fmi3Float64, n_seed: usize,
+        sensitivity: *mut fmi3Float64, n_sensitivity: usize) -> fmi3Status [GET] |i| i.directional_derivative(
+            slice(unknowns, n_unknowns, "unknowns")?, slice(knowns, n_knowns, "knowns")?,
+            slice(seed, n_seed, "seed")?, slice_mut(sensitivity, n_sensitivity, "sensitivity")?);
+    fn fmi3GetAdjointDerivative(c: fmi3Instance, unknowns: *const fmi3ValueReference, n_unknowns: usize,
+        knowns: *const fmi3ValueReference, n_knowns: usize, seed: *const fmi3Float64, n_seed: usize,
+        sensitivity: *mut fmi3Float64, n_sensitivity: usize) -> fmi3Status [GET] |i| i.adjoint_derivative(
+            slice(unknowns, n_unknowns, "unknowns")?, slice(knowns, n_knowns, "knowns")?,
+            slice(seed, n_seed, "seed")?, slice_mut(sensitivity, n_sensitivity, "sensitivity")?);
 }
 
 /// Get and set of the types this FMU has no variables of: any value reference is an error.

@@ -2,7 +2,7 @@
 //! continuous states and reads the derivatives and the event indicator; the core
 //! (`isolator_core::continuous`) takes the stick-slip decisions at the events.
 
-use super::{error, CallResult, Instance, Interface, State};
+use super::{error, failure, CallResult, Instance, Interface, State};
 use isolator_core::continuous::{EVENT_INDICATOR_COUNT, STATE_COUNT};
 
 /// What an event's update tells the importer (fmi2EventInfo, fmi3UpdateDiscreteStates).
@@ -37,15 +37,15 @@ impl Instance {
     /// fmi2SetTime / fmi3SetTime: the time (s) the next rates and outputs are for.
     pub fn set_time(&mut self, t: f64) -> CallResult {
         self.model_exchange()?;
+        if !t.is_finite() {
+            return error(format!("time {t} s is not finite"));
+        }
         let start = self.setup.start_time;
         self.simulator()?.set_time(t - start).map_err(|_| {
-            (
-                super::Status::Error,
-                format!(
-                    "time {t} s is before the start time {start} s or more than {:e} s after it",
-                    isolator_core::MAX_TIME
-                ),
-            )
+            failure(format!(
+                "time {t} s is before the start time {start} s or more than {:e} s after it",
+                isolator_core::MAX_TIME
+            ))
         })
     }
 
@@ -54,13 +54,10 @@ impl Instance {
         Self::length(x.len(), STATE_COUNT, "continuous states")?;
         let states: [f64; STATE_COUNT] = core::array::from_fn(|i| x[i]);
         self.simulator()?.set_continuous_states(&states).map_err(|_| {
-            (
-                super::Status::Error,
-                format!(
-                    "continuous states {x:?} refused: each must be finite and within {:e}",
-                    isolator_core::params::MAX_MAGNITUDE
-                ),
-            )
+            failure(format!(
+                "continuous states {x:?} refused: each must be finite and within {:e}",
+                isolator_core::params::MAX_MAGNITUDE
+            ))
         })
     }
 

@@ -171,23 +171,17 @@ pub fn call(s: &mut Session, call: &Call) -> bool {
     true
 }
 
-/// One of the FMI 2.0 functions this FMU does not provide (or, `which` 1 to 10, the Model
-/// Exchange ones), with valid arguments: never OK, but a Model Exchange function on a Model
-/// Exchange instance (`me`), which may be OK in its state (states of length 1 are not).
+/// One of the FMI 2.0 functions this FMU does not provide, a directional derivative of a
+/// parameter (`which` 0), or (1 to 10) a Model Exchange function, with valid arguments: never
+/// OK, but a Model Exchange function on a Model Exchange instance (`me`), which may be OK in
+/// its state (states of length 1 are not).
 unsafe fn not_applicable(c: *mut c_void, which: u8, me: bool) {
     let (mut x, mut b1, mut b2) = (0.0, 0, 0);
     let mut info = fmi2EventInfo::default();
     let s = unsafe {
         match which % 13 {
-            0 => f::fmi2GetDirectionalDerivative(
-                c,
-                std::ptr::null(),
-                0,
-                std::ptr::null(),
-                0,
-                std::ptr::null(),
-                std::ptr::null_mut(),
-            ),
+            // Value reference 0 is a parameter: neither an unknown nor a known.
+            0 => f::fmi2GetDirectionalDerivative(c, &0, 1, &0, 1, &1.0, &mut x),
             1 => f::fmi2EnterEventMode(c),
             2 => f::fmi2NewDiscreteStates(c, &mut info),
             3 => f::fmi2EnterContinuousTimeMode(c),

@@ -234,9 +234,10 @@ unsafe fn set(s: &mut Session, slot: crate::input::Slot, ty: Type3, vrs: &[u32],
     check3(status);
 }
 
-/// One of the FMI 3.0 functions this FMU does not provide (or, `which` 0, 1 and 19 to 28, the
-/// Model Exchange ones), with valid arguments: never OK, but a Model Exchange function on a
-/// Model Exchange instance (`me`), which may be OK in its state.
+/// One of the FMI 3.0 functions this FMU does not provide, a directional or adjoint derivative
+/// of a parameter (`which` 14, 15), or (0, 1 and 19 to 28) a Model Exchange function, with
+/// valid arguments: never OK, but a Model Exchange function on a Model Exchange instance
+/// (`me`), which may be OK in its state.
 unsafe fn not_applicable(c: *mut c_void, which: u8, me: bool) {
     use std::ptr::{null, null_mut};
     let (mut b, mut x, mut n, mut q) = ([false; 6], 0.0, 0usize, 0 as fmi3IntervalQualifier);
@@ -260,8 +261,9 @@ unsafe fn not_applicable(c: *mut c_void, which: u8, me: bool) {
             11 => f::fmi3SetShiftFraction(c, &0, 1, &u1, &u2),
             12 => f::fmi3GetNumberOfVariableDependencies(c, 0, &mut n),
             13 => f::fmi3GetVariableDependencies(c, 0, null_mut(), null_mut(), null_mut(), null_mut(), 0),
-            14 => f::fmi3GetDirectionalDerivative(c, null(), 0, null(), 0, null(), 0, null_mut(), 0),
-            15 => f::fmi3GetAdjointDerivative(c, null(), 0, null(), 0, null(), 0, null_mut(), 0),
+            // Value reference 0 is a parameter: neither an unknown nor a known.
+            14 => f::fmi3GetDirectionalDerivative(c, &0, 1, &0, 1, &1.0, 1, &mut x, 1),
+            15 => f::fmi3GetAdjointDerivative(c, &0, 1, &0, 1, &1.0, 1, &mut x, 1),
             16 => f::fmi3GetOutputDerivatives(c, null(), 0, null(), null_mut(), 0),
             17 => f::fmi3EnterConfigurationMode(c),
             18 => f::fmi3ExitConfigurationMode(c),

@@ -3,6 +3,7 @@
 #![allow(dead_code)]
 
 pub mod harness;
+pub mod jacobian;
 
 use fmu_description::paths::{self, Fmi};
 use isolator_core::{Params, Simulator};

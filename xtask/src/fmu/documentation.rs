@@ -64,6 +64,11 @@ fn documentation(fmi: Fmi) -> String {
         );
     }
     let (start, stop, step) = DEFAULT_EXPERIMENT;
+    let tunable = isolator_core::TunableNames;
+    let adjoint = match fmi {
+        Fmi::V2 => " (fmi2GetDirectionalDerivative)",
+        Fmi::V3 => " (fmi3GetDirectionalDerivative) and the adjoint derivatives (fmi3GetAdjointDerivative)",
+    };
     // The example's additions for this version: (start values, simulate_fmu arguments).
     let (version, file, extra, (start_values, arguments)) = match fmi {
         Fmi::V2 => (
@@ -116,13 +121,36 @@ u(t) = 0 after; T_p = <code>pulse_duration</code>, or the first natural period T
 F_s = <code>static_friction_ratio</code> &middot; F, and slides against a force F otherwise.</p>
 <h2>Co-simulation behaviour</h2>
 <ul>
-<li><code>F</code> is tunable during the run (semi-active friction); all other parameters are fixed.</li>
+<li>Tunable during the run, taken together at the next step: {tunable}; the input
+<code>F_command</code> commands the friction force when <code>friction_source</code> = 1 (semi-active
+control). All other parameters are fixed.</li>
 {extra}
 <li>FMU state: get/set/free and serialize/deserialize (versioned, checked against the guid / instantiationToken).</li>
 <li>Default experiment: {start} s to {stop} s, step {step} s. Its reference result, input and
 options are in <code>extra/org.fmi-standard.fmi-ls-ref/</code>, described by the FMI-LS-REF manifest
 <code>fmi-ls-manifest.xml</code> there.</li>
 </ul>
+<h2>Model Exchange behaviour</h2>
+<ul>
+<li>Seven continuous states (the relative displacements and velocities <code>z1 z2 w1 w2</code>, the base
+motion <code>base_x base_v</code> an external <code>a_in</code> integrates to, and <code>friction_work</code>)
+with exact rates in the current stick-slip mode; while stuck the friction mass's relative velocity
+is held (rate 0).</li>
+<li>One event indicator, <code>stick_slip_indicator</code>: the slip velocity in the direction of sliding while
+sliding, the margin F_s - |force needed to stay stuck| while stuck. The pulse end is a time event. At
+each event the FMU takes the stick-slip decision with the same code as its co-simulation steps, and
+asks for an event at an accepted point where a transition is due (enterEventMode of
+CompletedIntegratorStep).</li>
+<li>The smoothed laws (<code>friction_law</code> erf, tanh) have no modes: the indicator stays 1 and the
+importer's stiff solver does the work.</li>
+<li>The peaks are those of the solver's accepted points and the events.</li>
+</ul>
+<h2>Partial derivatives</h2>
+<p>The directional derivatives{adjoint} are exact: the partial derivatives of the state derivatives
+and the Float64/Real outputs with respect to the continuous states and the inputs <code>a_in</code>,
+<code>F_command</code>, in the current stick-slip mode (the mode matrices, and the smoothed laws'
+analytic slope), in both interfaces; with respect to <code>F_command</code> they are 0 unless
+<code>friction_source</code> = 1. They change at the stick-slip transitions.</p>
 <h2>Variables</h2>
 <table><tr><th>vr</th><th>name</th><th>causality, variability</th><th>type</th><th>unit</th><th>default</th><th>description</th></tr>
 {rows}</table>
