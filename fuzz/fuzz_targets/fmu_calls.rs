@@ -15,7 +15,6 @@
 //! (an instantiation accepted with wrong arguments or refused with right ones, a state slot
 //! written by a failed call, a serialization refused with the size the FMU asked for).
 #![no_main]
-#![feature(c_variadic)]
 
 #[path = "fmu_calls/both.rs"]
 mod both;

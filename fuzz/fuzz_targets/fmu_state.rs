@@ -11,7 +11,6 @@
 //! written by a failed deserialization, or a state the FMU accepted and then saved that its
 //! own deserialization refuses.
 #![no_main]
-#![feature(c_variadic)]
 
 mod fmu_common;
 
