@@ -4,7 +4,7 @@
 //! stick–slip decisions at the events. The trajectories, the number and kinds of transitions
 //! and their times must agree with the exact stepper's.
 
-use isolator_core::continuous::{EVENT_INDICATOR_COUNT, STATE_COUNT};
+use isolator_core::continuous::STATE_COUNT;
 use isolator_core::{Configuration, Event, Excitation, FrictionLaw, Mode, Params, Simulator};
 
 /// Cases in every mode family: the paper's two-DOF design (F = Fs: grazing stops), static
@@ -84,21 +84,31 @@ fn rk4(sim: &mut Simulator<f64>, t: f64, x: &[f64; STATE_COUNT], dt: f64) -> [f6
     core::array::from_fn(|i| x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
 }
 
-/// The indicators at (t, x).
-fn indicators(sim: &mut Simulator<f64>, t: f64, x: &[f64; STATE_COUNT]) -> [f64; EVENT_INDICATOR_COUNT] {
+/// The indicators at (t, x); with `peaks`, the absolute velocities v1, v2 (outputs) after the
+/// FMU's: an importer that locates their zeros too has an event at every extremum of x1, x2.
+fn indicators(sim: &mut Simulator<f64>, t: f64, x: &[f64; STATE_COUNT], peaks: bool) -> Vec<f64> {
     sim.set_time(t).unwrap();
     sim.set_continuous_states(x).unwrap();
-    sim.event_indicators()
+    let mut z = sim.event_indicators().to_vec();
+    if peaks {
+        let o = sim.outputs();
+        z.extend([o.v1, o.v2]);
+    }
+    z
 }
 
-/// Runs `p` to `t_end` as a Model Exchange importer with RK4 steps of `h`: state events
-/// located by bisection to 1e-13 s, the pulse end as a time event. Returns the simulator at
-/// `t_end` and the transitions.
-fn model_exchange(p: &Params, t_end: f64, h: f64) -> (Simulator<f64>, Vec<Event<f64>>) {
+/// Runs `p` to `t_end` as a Model Exchange importer with RK4 steps of `h`: state events (the
+/// stick–slip indicator falling through 0; with `peaks`, also either mass's velocity changing
+/// sign) located by bisection to 1e-13 s, the pulse end as a time event. Returns the
+/// simulator at `t_end` and the transitions.
+fn model_exchange(p: &Params, t_end: f64, h: f64, peaks: bool) -> (Simulator<f64>, Vec<Event<f64>>) {
     let mut sim = Simulator::<f64>::new(p, 0.01).unwrap();
     if p.excitation == Excitation::External {
         sim.set_base_acceleration(A_IN).unwrap();
     }
+    let crossed = |z0: &[f64], z1: &[f64]| {
+        (z0[0] > 0.0 && z1[0] <= 0.0) || (1..z0.len()).any(|k| z0[k] != 0.0 && z0[k].signum() != z1[k].signum())
+    };
     let mut events = breakaway_at_start(&sim);
     let mut t = 0.0;
     let mut x = sim.continuous_states();
@@ -108,16 +118,16 @@ fn model_exchange(p: &Params, t_end: f64, h: f64) -> (Simulator<f64>, Vec<Event<
         if let Some(te) = time_event {
             dt = te - t;
         }
-        let z0 = indicators(&mut sim, t, &x)[0];
+        let z0 = indicators(&mut sim, t, &x, peaks);
         let mut x1 = rk4(&mut sim, t, &x, dt);
-        let mut state_event = z0 > 0.0 && indicators(&mut sim, t + dt, &x1)[0] <= 0.0;
+        let mut state_event = crossed(&z0, &indicators(&mut sim, t + dt, &x1, peaks));
         if state_event {
-            // The first point at which the indicator has crossed, within 1e-13 s.
+            // The first point at which an indicator has crossed, within 1e-13 s.
             let (mut lo, mut hi) = (0.0, dt);
             while hi - lo > 1e-13 {
                 let mid = 0.5 * (lo + hi);
                 let xm = rk4(&mut sim, t, &x, mid);
-                if indicators(&mut sim, t + mid, &xm)[0] > 0.0 {
+                if !crossed(&z0, &indicators(&mut sim, t + mid, &xm, peaks)) {
                     lo = mid;
                 } else {
                     hi = mid;
@@ -179,7 +189,7 @@ fn exact(p: &Params, t_end: f64, h: f64) -> (Simulator<f64>, Vec<Event<f64>>) {
 fn model_exchange_takes_the_exact_steppers_transitions_and_path() {
     let t_end = 4.0;
     for (name, p) in cases() {
-        let (me, me_events) = model_exchange(&p, t_end, 1e-3);
+        let (me, me_events) = model_exchange(&p, t_end, 1e-3, false);
         let (cs, cs_events) = exact(&p, t_end, 1e-3);
         let scale = p.pulse_amplitude;
         let (a, b) = (me.outputs(), cs.outputs());
@@ -218,6 +228,38 @@ fn model_exchange_takes_the_exact_steppers_transitions_and_path() {
             me_events.len(),
             (a.x1 - b.x1).abs(),
             a.peak_x1 - b.peak_x1
+        );
+    }
+}
+
+/// With the masses' velocity zeros located too, an event sits on every extremum of x1 and
+/// x2, and the running peaks are the exact stepper's (within the path's 1e-9 of the
+/// amplitude), the transitions unchanged. Such events land where a stuck mass's needed force
+/// peaks (its velocity is the base's, zero where the base acceleration is extreme): with
+/// F = Fs grazing there ("SDOF stays stuck"), the decision at the event must keep it stuck.
+#[test]
+fn velocity_events_make_the_model_exchange_peaks_exact() {
+    let t_end = 4.0;
+    for (name, p) in cases() {
+        let (me, me_events) = model_exchange(&p, t_end, 1e-3, true);
+        let (cs, cs_events) = exact(&p, t_end, 1e-3);
+        let (a, b) = (me.outputs(), cs.outputs());
+        assert_eq!(
+            me_events.len(),
+            cs_events.len(),
+            "{name}: the same transitions: {me_events:?}"
+        );
+        for (what, x, y) in [("peak_x1", a.peak_x1, b.peak_x1), ("peak_x2", a.peak_x2, b.peak_x2)] {
+            assert!(
+                (x - y).abs() <= 1e-9 * p.pulse_amplitude,
+                "{name}: {what} {x} vs the exact {y}"
+            );
+        }
+        let (without, _) = model_exchange(&p, t_end, 1e-3, false);
+        println!(
+            "{name}: peak_x1 {:.1e} off with the velocity events, {:.1e} without",
+            (a.peak_x1 - b.peak_x1).abs(),
+            (without.outputs().peak_x1 - b.peak_x1).abs()
         );
     }
 }

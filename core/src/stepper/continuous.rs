@@ -1,7 +1,9 @@
 //! Model Exchange: an importer's solver integrates the continuous states; the simulator gives
 //! their rates in the current mode, the event indicator and the time event at the pulse end,
 //! and at an event takes the stick–slip decision with the same code as its own steps
-//! (`mode_at_rest`, `reconsider_stick`, `end_pulse`), so that both take the same decisions.
+//! (`mode_at_rest`, `end_pulse`), so that both take the same decisions; only where an
+//! importer's event lands on a needed force that just touches Fs does it look further ahead
+//! than the stepper needs to (`mode_at_event`).
 //!
 //! Call order, as FMI's: [`Simulator::set_time`], [`Simulator::set_base_acceleration`] (external
 //! input), [`Simulator::set_continuous_states`], then any of [`Simulator::derivatives`],
@@ -14,7 +16,7 @@ pub use super::jacobian::{Jacobian, KNOWNS, KNOWN_A_IN, KNOWN_COUNT, KNOWN_FRICT
 use super::{Event, Simulator, StepError};
 use crate::params::{FrictionLaw, MAX_MAGNITUDE};
 use crate::scalar::Real;
-use crate::system::{dot, Mode, HC, HS, V1, V2, Z1, Z2};
+use crate::system::{dot, Mode, Vector, HC, HS, N, V1, V2, Z1, Z2};
 
 /// The continuous states, in order: (name, unit, description). The base's displacement and
 /// velocity integrate an external input (the pulse's are known functions of time, and the
@@ -101,13 +103,27 @@ impl<T: Real> Simulator<T> {
         Ok(())
     }
 
+    /// Nominal magnitudes of the states, for an importer's error control: the pulse's
+    /// displacement U (m), its velocity scale U·2π/T_p (m/s) and the work scale F·U (J), each
+    /// 1 where its scale is 0.
+    pub fn nominals(&self) -> [T; STATE_COUNT] {
+        let p = &self.system.params;
+        let (u, tp) = (p.pulse_amplitude, p.effective_pulse_duration());
+        let v = if tp > 0.0 {
+            u * 2.0 * core::f64::consts::PI / tp
+        } else {
+            0.0
+        };
+        [u, u, v, v, u, v, p.F * u].map(|s| T::of(if s > 0.0 && s.is_finite() { s } else { 1.0 }))
+    }
+
     /// The states' time derivatives now, exact for the mode: x' = A_mode x (+ the smoothed
     /// friction force over its mass); while stuck the friction DOF's rates are 0.
     pub fn derivatives(&self) -> [T; STATE_COUNT] {
         let (m, x) = (&self.system, &self.s.x);
         let (_, vb, ab) = self.base();
         let friction = self.friction_force();
-        let xv = crate::system::Vector::from(*x);
+        let xv = Vector::from(*x);
         let mut d = [T::zero(); STATE_COUNT];
         for (k, &i) in RELATIVE.iter().enumerate() {
             d[k] = m.rate(self.s.mode, i, &xv);
@@ -158,8 +174,12 @@ impl<T: Real> Simulator<T> {
                 let to = self.mode_at_rest();
                 self.switch(self.s.mode, to, self.s.t);
             }
-            Mode::Stick => {
-                self.reconsider_stick();
+            // Still stuck after the pulse end, if that came now.
+            Mode::Stick if self.s.mode == Mode::Stick => {
+                let to = self.mode_at_event();
+                if to != Mode::Stick {
+                    self.switch(Mode::Stick, to, self.s.t);
+                }
             }
             _ => {}
         }
@@ -183,8 +203,36 @@ impl<T: Real> Simulator<T> {
         self.raise_peaks_now();
         match self.s.mode {
             Mode::SlipPos | Mode::SlipNeg => self.event_indicators()[0] < T::zero(),
-            Mode::Stick => self.mode_at_rest() != Mode::Stick,
+            Mode::Stick => self.mode_at_event() != Mode::Stick,
             Mode::Free => false,
+        }
+    }
+
+    /// The mode of a stuck mass at an event the importer placed: the stepper's decision
+    /// (`mode_at_rest`), except that a needed force at Fs (within rounding) and still growing
+    /// breaks it loose only if it will pass Fs by more than rounding before it turns. An event
+    /// can land anywhere, and where it lands on the top of a needed force that only touches Fs
+    /// (F = Fs grazing, as at an extremum of the base's velocity for a stuck single mass),
+    /// the growth that `mode_at_rest` sees is rounding: the stepper never looks there.
+    fn mode_at_event(&self) -> Mode {
+        let to = self.mode_at_rest();
+        let (m, x) = (&self.system, &self.s.x);
+        let f = dot(&m.r_stick, x);
+        let limit = m.f_static * (T::one() + T::SLACK);
+        if to == Mode::Stick || f.abs() > limit {
+            return to;
+        }
+        // The needed force's rate and its second derivative while stuck (N/s, N/s²).
+        let (fd, xv) = (dot(&m.r_stick_dot, x), Vector::from(*x));
+        let f2 = (0..N)
+            .map(|j| m.r_stick_dot[j] * m.rate(Mode::Stick, j, &xv))
+            .fold(T::zero(), |a, b| a + b);
+        // Turning (f'' against f): the largest |f| ahead is |f| + f'²/(2|f''|).
+        let turns = f * f2 < T::zero();
+        if turns && f.abs() + fd * fd / (T::of(2.0) * f2.abs()) <= limit {
+            Mode::Stick
+        } else {
+            to
         }
     }
 

@@ -82,23 +82,11 @@ impl Instance {
         Ok(())
     }
 
-    /// Nominal magnitudes of the states: the pulse's displacement U (m), its velocity scale
-    /// U·2π/T_p (m/s) and the work scale F·U (J), each 1 where its scale is 0.
+    /// Nominal magnitudes of the states (the core's `Simulator::nominals`).
     pub fn get_nominals(&mut self, nominals: &mut [f64]) -> CallResult {
         self.model_exchange()?;
         Self::length(nominals.len(), STATE_COUNT, "nominals")?;
-        let p = &self.setup.params;
-        let tp = p.effective_pulse_duration();
-        let u = p.pulse_amplitude;
-        let v = if tp > 0.0 {
-            u * 2.0 * std::f64::consts::PI / tp
-        } else {
-            0.0
-        };
-        let scale = [u, u, v, v, u, v, p.F * u];
-        for (n, s) in nominals.iter_mut().zip(scale) {
-            *n = if s > 0.0 && s.is_finite() { s } else { 1.0 };
-        }
+        nominals.copy_from_slice(&self.simulator()?.nominals());
         Ok(())
     }
 
