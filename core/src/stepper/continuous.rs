@@ -64,6 +64,12 @@ pub const EVENT_INDICATOR_COUNT: usize = 1;
 pub(super) const RELATIVE: [usize; 4] = [Z1, Z2, V1, V2];
 const _: () = assert!(Z1 == 0 && Z2 == 1 && V1 == 2 && V2 == 3);
 
+/// The positions of the base's displacement and velocity and of the friction work in
+/// [`CONTINUOUS_STATES`].
+pub(super) const BASE_X: usize = 4;
+pub(super) const BASE_V: usize = 5;
+pub(super) const FRICTION_WORK: usize = 6;
+
 impl<T: Real> Simulator<T> {
     /// Sets the time (s since the start) the next rates and outputs are for. While the pulse
     /// lasts its harmonic states follow: (cos Ωt, sin Ωt).
@@ -99,7 +105,7 @@ impl<T: Real> Simulator<T> {
         if !self.system.two_dof() {
             (self.s.x[Z2], self.s.x[V2]) = (T::zero(), T::zero());
         }
-        (self.s.ub, self.s.vb, self.s.dissipated) = (states[4], states[5], states[6]);
+        (self.s.ub, self.s.vb, self.s.dissipated) = (states[BASE_X], states[BASE_V], states[FRICTION_WORK]);
         Ok(())
     }
 
@@ -132,9 +138,9 @@ impl<T: Real> Simulator<T> {
             // The mode matrix holds no friction for the smoothed laws.
             d[m.fv] += friction / m.fm;
         }
-        (d[4], d[5]) = (vb, ab);
+        (d[BASE_X], d[BASE_V]) = (vb, ab);
         // Friction work rate: the force against the relative motion, −f·v ≥ 0.
-        d[6] = -friction * x[m.fv];
+        d[FRICTION_WORK] = -friction * x[m.fv];
         d
     }
 

@@ -8,7 +8,7 @@
 //! [`Simulator::outputs`] as they compute, with the mode held: what an importer's Newton
 //! iteration or sensitivity analysis needs between events.
 
-use super::continuous::{RELATIVE, STATE_COUNT};
+use super::continuous::{BASE_V, BASE_X, FRICTION_WORK, RELATIVE, STATE_COUNT};
 use super::Simulator;
 use crate::outputs::OUTPUTS;
 use crate::params::FrictionLaw;
@@ -77,7 +77,7 @@ impl<T: Real> Simulator<T> {
             row
         };
         let (base_x, base_v, base_a) = if external {
-            (e(4), e(5), e(KNOWN_A_IN))
+            (e(BASE_X), e(BASE_V), e(KNOWN_A_IN))
         } else {
             // The pulse is a function of time.
             (zero, zero, zero)
@@ -110,7 +110,7 @@ impl<T: Real> Simulator<T> {
             zero,
             zero,
             zero,
-            e(6),
+            e(FRICTION_WORK),
             zero,
             e(Z1) * k1 + e(V1) * c1 - d_friction,
         ];
