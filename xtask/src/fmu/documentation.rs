@@ -144,7 +144,8 @@ CompletedIntegratorStep).</li>
 <li>The smoothed laws (<code>friction_law</code> erf, tanh) have no modes: the indicator stays 1 and the
 importer's stiff solver does the work.</li>
 <li>The peaks are those of the solver's accepted points and the events (exact in co-simulation): with
-fmpy's CVode at an output interval of 0.01 s, within 2e-6 of the pulse amplitude at rtol &le; 1e-6.</li>
+fmpy's CVode at an output interval of 0.01 s, within 2e-6 of the pulse amplitude at rtol &le; 1e-8, 2e-5 at
+1e-6.</li>
 </ul>
 <h2>Partial derivatives</h2>
 <p>The directional derivatives{adjoint} are exact: the partial derivatives of the state derivatives
