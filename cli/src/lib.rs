@@ -1,5 +1,6 @@
 //! The `isolator` command's library: scenarios, backends, CSV and plots.
 pub mod backend;
+pub mod condition;
 pub mod drive;
 pub mod explore;
 pub mod grid;

@@ -29,6 +29,9 @@ enum Command {
     /// Modal Assurance Criterion (the paper's eq. 5.1) between two sets of mode shapes: CSVs with one column per mode, one row per point.
     #[command(after_long_help = isolator_cli::mac::HELP)]
     Mac(MacArgs),
+    /// Condition a measured acceleration as the paper's section 5.3: high-pass, integrate, high-pass, integrate (to velocity and displacement).
+    #[command(after_long_help = isolator_cli::condition::HELP)]
+    Condition(ConditionArgs),
     /// Write the shaker drive of the paper's section 5.4: a versed-sine pulse as a WAV file for a sound card.
     #[command(after_long_help = isolator_cli::drive::HELP)]
     Pulse(PulseArgs),
@@ -113,6 +116,23 @@ struct MacArgs {
     #[arg(long, value_name = "B.csv")]
     b: PathBuf,
     /// Also write the matrix as CSV: header `mode,<modes of B>`, one row per mode of A.
+    #[arg(long, value_name = "OUT.csv")]
+    csv: Option<PathBuf>,
+}
+
+#[derive(clap::Args)]
+struct ConditionArgs {
+    /// The measured acceleration: CSV with the columns time (s, uniformly sampled) and a (m/s²; or a_in).
+    #[arg(long, value_name = "A.csv")]
+    input: PathBuf,
+    /// The acceleration column, if it is named neither `a` nor `a_in`.
+    #[arg(long, value_name = "NAME")]
+    column: Option<String>,
+    /// Cut-off of the zero-phase high-pass filter, Hz (below half the sampling rate): the
+    /// lower, the less it takes from the shock itself, the higher, the more drift it removes.
+    #[arg(long, value_name = "HZ")]
+    highpass: f64,
+    /// Write `time,a_in,v,u` (s, m/s², m/s, m): an input for `isolator simulate --input`.
     #[arg(long, value_name = "OUT.csv")]
     csv: Option<PathBuf>,
 }
@@ -263,6 +283,10 @@ fn main() -> ExitCode {
         )
         .map(|out| print!("{out}")),
         Command::Mac(a) => isolator_cli::mac::run(&a.a, &a.b, a.csv.as_deref()).map(|out| print!("{out}")),
+        Command::Condition(a) => {
+            isolator_cli::condition::run(&a.input, a.column.as_deref(), a.highpass, a.csv.as_deref())
+                .map(|out| print!("{out}"))
+        }
         Command::Pulse(a) => {
             isolator_cli::drive::run(&a.wav, a.duration, a.rate, a.amplitude, a.bits, a.lead).map(|out| print!("{out}"))
         }

@@ -411,7 +411,7 @@ fn srs_command_refuses_bad_input_with_a_clear_message_and_exit_code_2() {
         (
             "one.csv",
             "time,a\n0,0\n",
-            &["one.csv: 1 sample(s); a spectrum needs at least 2"],
+            &["one.csv: 1 sample(s); a record needs at least 2"],
         ),
         ("empty.csv", "", &["empty.csv: empty file"]),
         (

@@ -66,7 +66,7 @@ impl Record {
     pub fn uniform(name: &str, time: &[f64], a: Vec<f64>, place: impl Fn(usize) -> String) -> Result<Self> {
         let n = time.len();
         if n < 2 {
-            bail!("{name}: {n} sample(s); a spectrum needs at least 2");
+            bail!("{name}: {n} sample(s); a record needs at least 2");
         }
         let step = (time[n - 1] - time[0]) / (n - 1) as f64;
         if !(step.is_finite() && step > 0.0) {
