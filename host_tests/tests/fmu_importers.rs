@@ -1,9 +1,11 @@
 //! The built FMUs in the importers users have: fmpy (validate_fmu, simulate_fmu of the default
 //! experiment, of every reference case, and through the input `a_in`), libcosim and ecos
-//! (agree with fmpy), and fmi-rs (parses the model description, steps it) — each compared
-//! with the native core on the same communication grid. The FMI 3.0 FMU likewise in fmpy (also
-//! with early return at stick-slip transitions), ecos and fmi-rs, and against the FMI 2.0 FMU.
-//! Needs `cargo xtask fmu` and the venv (`cargo xtask test` provides both).
+//! (agree with fmpy), fmi-rs (parses the model description, steps it) and fmi-sim — each
+//! compared with the native core on the same communication grid. The FMI 3.0 FMU likewise in
+//! fmpy (also with early return at stick-slip transitions), ecos, fmi-rs and fmi-sim, and
+//! against the FMI 2.0 FMU. Model Exchange through fmpy (CVode, Euler) and fmi-sim (Euler)
+//! against the references.
+//! Needs `cargo xtask fmu`, the venv and fmi-sim (`cargo xtask test` provides all three).
 
 mod fmu_common;
 
@@ -689,18 +691,23 @@ fn check_model_exchange(rows: &[Vec<f64>], case: &host_tests::Case) -> MeCheck {
     }
 }
 
-/// The reference cases as Model Exchange jobs, each with the step of fmpy's Euler: a whole
-/// fraction of the output interval, at most a 100th of it and a 4000th of the fastest natural
-/// period (explicit Euler adds energy to an undamped oscillation at a rate that grows with ω·h).
+/// The step of an importer's forward Euler for `p` on a reference case's output grid: a whole
+/// fraction of the output interval (a row at every reference point), at most a 100th of it and
+/// a 4000th of the fastest natural period (explicit Euler adds energy to an undamped
+/// oscillation at a rate that grows with ω·h).
+fn euler_step(p: &Params, output_interval: f64) -> f64 {
+    let fastest = 2.0 * std::f64::consts::PI / p.natural_frequencies_squared().1.sqrt();
+    output_interval / (output_interval / (fastest / 4000.0)).ceil().max(100.0)
+}
+
+/// The reference cases as Model Exchange jobs, each with the step of fmpy's Euler
+/// ([`euler_step`]).
 fn model_exchange_jobs(cases: &[host_tests::Case]) -> Vec<String> {
     jobs()
         .into_iter()
         .filter_map(|j| {
             let c = cases.iter().find(|c| c.id == j.id)?;
-            let fastest = 2.0 * std::f64::consts::PI / j.params.natural_frequencies_squared().1.sqrt();
-            // A whole number of steps per output interval: a row at every reference point.
-            let per_interval = (c.output_interval / (fastest / 4000.0)).ceil().max(100.0);
-            let step = c.output_interval / per_interval;
+            let step = euler_step(&j.params, c.output_interval);
             Some(format!("{{\"euler_step\": {step:?}, {}", &job_json(&j)[1..]))
         })
         .collect()
@@ -745,6 +752,32 @@ fn fmpy_model_exchange_with_cvode_matches_the_references() {
     }
 }
 
+/// Checks a forward-Euler Model Exchange run of `case` (`rows` as in
+/// [`check_model_exchange`]) against the bounds of the Euler tests: the reference's
+/// transitions, each within 2e-3·T1 of its time, the path within 3e-3·U. Prints and returns
+/// the errors in U and in T1.
+fn check_euler(run: &str, rows: &[Vec<f64>], case: &host_tests::Case) -> (f64, f64) {
+    let check = check_model_exchange(rows, case);
+    let p = case.params();
+    let (u, t1) = (p.pulse_amplitude, p.first_natural_period().unwrap());
+    eprintln!(
+        "{run} {:<22} step {:.1e} s: error {:.2e} U, transition times {:.1e} T1",
+        case.id,
+        rows[1][0] - rows[0][0],
+        check.error / u,
+        check.time_error / t1
+    );
+    check.transitions.unwrap_or_else(|e| panic!("{run} {}: {e}", case.id));
+    assert!(check.error <= 3e-3 * u, "{run} {}: error {:e} m", case.id, check.error);
+    assert!(
+        check.time_error <= 2e-3 * t1,
+        "{run} {}: {:e} s",
+        case.id,
+        check.time_error
+    );
+    (check.error / u, check.time_error / t1)
+}
+
 /// Model Exchange through fmpy's fixed-step Euler on every reference case in the FMI 2.0 FMU,
 /// and on the grazing, static-friction and breakaway-at-T_p cases in the FMI 3.0 one (the two
 /// share all but the C functions, which the CVode test covers too): the same transitions as
@@ -770,29 +803,146 @@ fn fmpy_model_exchange_with_euler_takes_the_references_transitions() {
         let (mut worst, mut worst_time): (f64, f64) = (0.0, 0.0);
         for (c, _) in &chosen {
             let rows = read_csv(&dir.path().join(format!("me_euler_{}.csv", c.id)));
-            let check = check_model_exchange(&rows, c);
-            let p = c.params();
-            let (u, t1) = (p.pulse_amplitude, p.first_natural_period().unwrap());
-            eprintln!(
-                "{version} ME Euler {:<22} step {:.1e} s: error {:.2e} U, transition times {:.1e} T1",
-                c.id,
-                rows[1][0] - rows[0][0],
-                check.error / u,
-                check.time_error / t1
-            );
-            check.transitions.unwrap_or_else(|e| panic!("{version} {}: {e}", c.id));
-            assert!(check.error <= 3e-3 * u, "{version} {}: error {:e} m", c.id, check.error);
-            assert!(
-                check.time_error <= 2e-3 * t1,
-                "{version} {}: {:e} s",
-                c.id,
-                check.time_error
-            );
-            worst = worst.max(check.error / u);
-            worst_time = worst_time.max(check.time_error / t1);
+            let (error, time_error) = check_euler(&format!("{version} ME Euler"), &rows, c);
+            worst = worst.max(error);
+            worst_time = worst_time.max(time_error);
         }
         eprintln!(
             "{version} ME Euler: {} cases, error {worst:.2e} U, transition times {worst_time:.1e} T1",
+            chosen.len()
+        );
+    }
+}
+
+/// fmi-sim (rust-fmi's command-line importer): $ISOLATOR_FMI_SIM, installed by `cargo xtask
+/// test` (`xtask::setup::fmi_sim`).
+fn fmi_sim() -> std::path::PathBuf {
+    let p = std::env::var_os("ISOLATOR_FMI_SIM")
+        .map(std::path::PathBuf::from)
+        .expect("ISOLATOR_FMI_SIM is not set: run `cargo xtask test` (it installs fmi-sim)");
+    assert!(p.exists(), "{} does not exist: run `cargo xtask setup`", p.display());
+    p
+}
+
+/// A start value as fmi-sim's `--init-values` parses it for the variable's type: the
+/// Integer and Enumeration parameters (configuration, ...) as whole numbers.
+fn start_value(name: &str, v: f64) -> String {
+    let var = friction_isolator::variables::by_name(name).unwrap_or_else(|| panic!("no {name}"));
+    if matches!(var.ty, friction_isolator::variables::Type::Integer(_)) {
+        format!("{name}={}", v as i64)
+    } else {
+        format!("{name}={v:?}")
+    }
+}
+
+/// Co-simulation through fmi-sim in both FMUs: the default experiment (0.01 s steps to 10 s)
+/// and the static-friction reference case, what the native core writes (to [`TOL`]) when it
+/// steps as fmi-sim does (measured: identical). fmi-sim refuses nothing here because both stop times are whole numbers of steps
+/// (see the README's importer table for the other case).
+#[test]
+fn fmi_sim_co_simulation_writes_what_native_writes() {
+    let dir = tempfile::tempdir().unwrap();
+    let static_case = host_tests::case("tdof_damped_static");
+    let static_stop = (static_case.stop_time / 0.01).round() * 0.01;
+    let runs = [
+        (Params::default(), vec![], 10.0),
+        (
+            static_case.params(),
+            static_case.params.clone().into_iter().collect(),
+            static_stop,
+        ),
+    ];
+    for (fmu, version) in [(fmu(), "FMI 2.0"), (fmu3(), "FMI 3.0")] {
+        for (i, (p, sets, stop)) in runs.iter().enumerate() {
+            let h = 0.01;
+            let csv = dir.path().join(format!("fmi_sim_cs_{i}.csv"));
+            let mut cmd = Command::new(fmi_sim());
+            cmd.arg("--model").arg(&fmu).arg("-o").arg(&csv);
+            cmd.args(["co-simulation", "--step", "0.01", "--output-interval", "0.01"]);
+            cmd.args(["-f", &format!("{stop:?}")]);
+            for (name, v) in sets {
+                cmd.arg("--init-values").arg(start_value(name, *v));
+            }
+            let out = cmd.output().expect("cannot start fmi-sim");
+            assert!(
+                out.status.success(),
+                "{version}: fmi-sim failed: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            let rows = read_csv(&csv);
+            // From each n·h fmi-sim steps by exactly h in FMI 2.0, and to (n + 1)·h in FMI 3.0.
+            let mut sim = isolator_core::Simulator::<f64>::new(p, h).unwrap();
+            let mut want: Vec<Vec<f64>> = vec![];
+            for row in &rows {
+                if let Some(last) = want.last() {
+                    let step = if version == "FMI 2.0" { h } else { row[0] - last[0] };
+                    sim.advance(step, 0.0, 0.0).unwrap();
+                }
+                want.push(std::iter::once(row[0]).chain(sim.outputs().to_array()).collect());
+            }
+            let d = max_rel_diff(&rows, &want);
+            eprintln!(
+                "{version} fmi-sim CS run {i}: {} steps, vs native {d:.2e}",
+                rows.len() - 1
+            );
+            assert!(d <= TOL, "{version} run {i}: {d:e}");
+        }
+    }
+}
+
+/// Model Exchange through fmi-sim's forward Euler on every reference case in the FMI 2.0 FMU
+/// and on the grazing, static-friction and breakaway-at-T_p cases in the FMI 3.0 one (as fmpy's
+/// Euler above, and with its bounds): the same transitions as the reference (count, stick or
+/// slip after each), each within 2e-3·T1 of its time, the path within 3e-3·U. fmi-sim too
+/// checks the indicators at each step's end and takes the pulse end as a time event; its Euler
+/// step is its output interval, so both are [`euler_step`]. Measured: at most 2.0e-3·U and
+/// 1.2e-3·T1 (tdof_damped_static, tdof_tp_breakaway), the same as fmpy's.
+#[test]
+fn fmi_sim_model_exchange_takes_the_references_transitions() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = host_tests::cases();
+    let fmi3_ids = ["tdof_grazing", "tdof_damped_static", "tdof_tp_breakaway"];
+    for (fmu, version) in [(fmu(), "FMI 2.0"), (fmu3(), "FMI 3.0")] {
+        let chosen: Vec<&host_tests::Case> = cases
+            .iter()
+            .filter(|c| version == "FMI 2.0" || fmi3_ids.contains(&c.id.as_str()))
+            .collect();
+        // One process per case, all at once: the runs are independent.
+        let runs: Vec<_> = chosen
+            .iter()
+            .map(|c| {
+                let step = euler_step(&c.params(), c.output_interval);
+                let csv = dir.path().join(format!("fmi_sim_{}.csv", c.id));
+                let mut cmd = Command::new(fmi_sim());
+                cmd.arg("--model").arg(&fmu).arg("-o").arg(&csv);
+                cmd.args(["model-exchange", "--step", &format!("{step:?}")]);
+                cmd.args(["--output-interval", &format!("{step:?}")]);
+                cmd.args(["-f", &format!("{:?}", c.stop_time)]);
+                for (name, v) in &c.params {
+                    cmd.arg("--init-values").arg(start_value(name, *v));
+                }
+                cmd.stdout(std::process::Stdio::null());
+                cmd.stderr(std::process::Stdio::piped());
+                (csv, cmd.spawn().expect("cannot start fmi-sim"))
+            })
+            .collect();
+        let (mut worst, mut worst_time): (f64, f64) = (0.0, 0.0);
+        for (c, (csv, child)) in chosen.iter().zip(runs) {
+            let out = child.wait_with_output().unwrap();
+            assert!(
+                out.status.success(),
+                "{version} {}: fmi-sim failed ({}):\n{}",
+                c.id,
+                out.status,
+                String::from_utf8_lossy(&out.stderr)
+            );
+            let rows = read_csv(&csv);
+            let (error, time_error) = check_euler(&format!("{version} fmi-sim ME"), &rows, c);
+            worst = worst.max(error);
+            worst_time = worst_time.max(time_error);
+        }
+        eprintln!(
+            "{version} fmi-sim ME: {} cases, error {worst:.2e} U, transition times {worst_time:.1e} T1",
             chosen.len()
         );
     }

@@ -142,8 +142,9 @@ fn ensure_tools() -> Result<()> {
         .output()
         .is_ok_and(|o| o.status.success());
     if !has_fuzz {
-        run(crate::cargo().args(["install", "cargo-fuzz", "--locked"])).context(
-            "cannot install cargo-fuzz: run `cargo install cargo-fuzz --locked` where crates.io is reachable",
+        // A debug build: cargo-fuzz only runs cargo, and builds in 1 min instead of 4 (measured).
+        run(crate::cargo().args(["install", "cargo-fuzz", "--locked", "--debug"])).context(
+            "cannot install cargo-fuzz: run `cargo install cargo-fuzz --locked --debug` where crates.io is reachable",
         )?;
     }
     Ok(())

@@ -156,7 +156,7 @@ fn test() -> Result<()> {
         firmware::host_tests,
     );
     c.run(
-        "FMU (FMI 2.0 and 3.0): C API, fmpy, libcosim, ecos and fmi-rs tests",
+        "FMU (FMI 2.0 and 3.0): C API, fmpy, libcosim, ecos, fmi-rs and fmi-sim tests",
         fmu::tests,
     );
     c.run(

@@ -198,3 +198,29 @@ pub fn all() -> Result<()> {
     venv()?;
     Ok(())
 }
+
+/// The fmi-sim release the FMUs' Model Exchange test runs (`host_tests` `fmu_importers`).
+const FMI_SIM: &str = "0.7.0";
+
+/// fmi-sim, rust-fmi's command-line importer, under target/tools/fmi-sim-VERSION, installed
+/// from crates.io when missing. A debug build: its dependencies (arrow) take twice as long to
+/// build optimised (6.7 min at opt-level 1 against 3.3 min, measured), which the 30 s saved
+/// on the test's runs do not repay.
+pub fn fmi_sim() -> Result<PathBuf> {
+    let root = project_root().join(format!("target/tools/fmi-sim-{FMI_SIM}"));
+    let bin = root.join("bin/fmi-sim");
+    if bin.exists() {
+        return Ok(bin);
+    }
+    eprintln!("xtask: installing fmi-sim {FMI_SIM} into {}", root.display());
+    run(crate::cargo()
+        .args(["install", &format!("fmi-sim@{FMI_SIM}"), "--locked", "--debug", "--root"])
+        .arg(&root))
+    .with_context(|| {
+        format!(
+            "cannot install fmi-sim: run `cargo install fmi-sim@{FMI_SIM} --locked --debug --root {}` where crates.io is reachable",
+            root.display()
+        )
+    })?;
+    Ok(bin)
+}

@@ -128,11 +128,12 @@ pub fn build() -> Result<PathBuf> {
     Ok(path)
 }
 
-/// The FMUs' integration tests (FMI 2.0 and FMI 3.0 C APIs, importers, fmi-rs, the CLI's FMU
-/// backends' log), against the FMUs just built.
+/// The FMUs' integration tests (FMI 2.0 and FMI 3.0 C APIs, importers, fmi-rs, fmi-sim, the
+/// CLI's FMU backends' log), against the FMUs just built.
 pub fn tests() -> Result<()> {
     let fmu = build()?;
     let python = crate::setup::venv()?;
+    let fmi_sim = crate::setup::fmi_sim()?;
     run(cargo()
         .args(["test", "--release", "-p", "host_tests"])
         .args([
@@ -147,7 +148,8 @@ pub fn tests() -> Result<()> {
         ])
         .env(Fmi::V2.env_var(), &fmu)
         .env(Fmi::V3.env_var(), fmu3_path())
-        .env("ISOLATOR_PYTHON", &python))?;
+        .env("ISOLATOR_PYTHON", &python)
+        .env("ISOLATOR_FMI_SIM", &fmi_sim))?;
     // The CLI's FMU backends print the FMUs' own log (run as the installed command would be).
     run(cargo()
         .args(["test", "--release", "-p", "isolator-cli", "--test", "fmu_log"])
