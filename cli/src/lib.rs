@@ -12,6 +12,7 @@ pub mod paper;
 pub mod plot;
 pub mod scenario;
 pub mod sidecar;
+pub mod spline;
 pub mod srs;
 pub mod sweep;
 pub mod trajectory;

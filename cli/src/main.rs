@@ -63,7 +63,10 @@ struct SimulateArgs {
     /// Output CSV: a header `time,x_base,...,events`, one row per output time from 0 to the stop time.
     #[arg(long, value_name = "PATH")]
     csv: PathBuf,
-    /// Base acceleration for excitation=0: CSV with columns time (s), a_in (m/s²); linear between samples.
+    /// Base motion for excitation=0: CSV with columns time (s), a_in (m/s²), linear between
+    /// samples; or time (s), u (base displacement, m), from time 0, taken relative to its first
+    /// sample: the base then moves through every sample (the acceleration of the cubic spline
+    /// through them, at rest at the start).
     #[arg(long, value_name = "PATH.csv")]
     input: Option<PathBuf>,
     /// Also draw the base, mass 1 and mass 2 displacements (m) against time (s) into an SVG file.

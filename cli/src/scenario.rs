@@ -18,83 +18,67 @@ pub struct InputSignal {
 }
 
 impl InputSignal {
-    /// Reads a CSV with a header naming the columns `time` and `a_in` (any order, other
-    /// columns ignored; `#` comment lines allowed).
+    /// Reads a CSV with a header naming the columns `time` (s) and `a_in` (m/s²), or `time`
+    /// and `u` (the base displacement, m; [`InputSignal::parse_csv`]). Other columns are
+    /// ignored, in any order; `#` comment lines allowed.
     pub fn read_csv(path: &Path) -> Result<Self> {
         let text =
             std::fs::read_to_string(path).with_context(|| format!("cannot read input file {}", path.display()))?;
         Self::parse_csv(&text, path)
     }
 
-    /// [`InputSignal::read_csv`] on the file's text; `path` only names it in messages.
+    /// [`InputSignal::read_csv`] on the file's text; `path` only names it in messages. With an
+    /// `a_in` column that is the signal (a `u` beside it is ignored). With only `u`, the signal
+    /// is the displacement's acceleration ([`crate::spline`]): the record must start at time 0,
+    /// where the model's base is at rest, and is taken relative to its first sample.
     pub fn parse_csv(text: &str, path: &Path) -> Result<Self> {
         let mut lines = text
             .lines()
             .enumerate()
             .filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
-        let (_, header) = lines
-            .next()
-            .ok_or_else(|| anyhow!("{}: empty file, expected a header `time,a_in`", path.display()))?;
+        let (_, header) = lines.next().ok_or_else(|| {
+            anyhow!(
+                "{}: empty file, expected a header `time,a_in` or `time,u`",
+                path.display()
+            )
+        })?;
         let cols: Vec<&str> = header.split(',').map(|c| c.trim().trim_matches('"')).collect();
-        let find = |name: &str| {
-            cols.iter().position(|c| *c == name).ok_or_else(|| {
-                anyhow!(
-                    "{}: no column `{name}` in the header `{header}` (expected `time,a_in`)",
-                    path.display()
-                )
-            })
+        let find = |name: &str| cols.iter().position(|c| *c == name);
+        let missing = |name: &str| {
+            anyhow!(
+                "{}: no column `{name}` in the header `{header}` (expected `time,a_in` or `time,u`)",
+                path.display()
+            )
         };
-        let (it, ia) = (find("time")?, find("a_in")?);
-        let mut sig = InputSignal {
-            time: vec![],
-            a_in: vec![],
+        let it = find("time").ok_or_else(|| missing("time"))?;
+        let (iv, name) = match (find("a_in"), find("u")) {
+            (Some(i), _) => (i, "a_in"),
+            (None, Some(i)) => (i, "u"),
+            (None, None) => return Err(missing("a_in")),
         };
-        for (n, line) in lines {
-            let fields: Vec<&str> = line.split(',').collect();
-            let get = |i: usize, name: &str| -> Result<f64> {
-                let s = fields.get(i).map(|s| s.trim()).unwrap_or("");
-                let v: f64 = s
-                    .parse()
-                    .map_err(|_| anyhow!("{}:{}: {name} `{s}` is not a number", path.display(), n + 1))?;
-                if !v.is_finite() {
-                    bail!("{}:{}: {name} `{s}` is not finite", path.display(), n + 1);
-                }
-                Ok(v)
-            };
-            let (t, a) = (get(it, "time")?, get(ia, "a_in")?);
-            if let (Some(&last), Some(&a_last)) = (sig.time.last(), sig.a_in.last()) {
-                if t <= last {
-                    bail!(
-                        "{}:{}: time {t} does not increase (previous {last})",
-                        path.display(),
-                        n + 1
-                    );
-                }
-                // `at` interpolates with these differences: each must be a number, or a_in
-                // between the two samples would not be (fuzzing found 0,-1.7e308 then
-                // 5e-324,1.7e308 giving NaN at t = 0).
-                if !(t - last).is_finite() {
-                    bail!(
-                        "{}:{}: time {t:?} is too far from the previous {last:?} (the interval is not finite)",
-                        path.display(),
-                        n + 1
-                    );
-                }
-                if !(a - a_last).is_finite() {
-                    bail!(
-                        "{}:{}: a_in {a:?} is too far from the previous {a_last:?} (the change is not finite)",
-                        path.display(),
-                        n + 1
-                    );
-                }
-            }
-            sig.time.push(t);
-            sig.a_in.push(a);
+        let (time, values) = read_columns(lines, it, iv, name, path)?;
+        if name == "a_in" {
+            return Ok(InputSignal { time, a_in: values });
         }
-        if sig.time.is_empty() {
-            bail!("{}: no samples after the header", path.display());
+        if time[0] != 0.0 {
+            bail!(
+                "{}: the displacement record starts at time {} s; it must start at 0, where the model's base is at rest (shift its times)",
+                path.display(),
+                time[0]
+            );
         }
-        Ok(sig)
+        let u: Vec<f64> = values.iter().map(|u| u - values[0]).collect();
+        let a_in =
+            crate::spline::acceleration_of_displacement(&time, &u).map_err(|e| anyhow!("{}: {e}", path.display()))?;
+        // As for a_in records: `at` interpolates with the changes, so each must be a number.
+        if let Some(w) = a_in.windows(2).position(|w| !(w[1] - w[0]).is_finite()) {
+            bail!(
+                "{}: the acceleration of the displacement changes beyond the number range near time {} s",
+                path.display(),
+                time[w]
+            );
+        }
+        Ok(InputSignal { time, a_in })
     }
 
     /// a_in at time t (linear between samples, held outside them).
@@ -116,6 +100,63 @@ impl InputSignal {
         let i = self.time.partition_point(|&s| s <= t0);
         self.time[i..].iter().copied().take_while(move |&s| s < t1)
     }
+}
+
+/// The `time` column (index `it`) and the column `name` (index `iv`) of the data lines: finite
+/// numbers, time increasing, and no two consecutive samples whose interval or change is not
+/// finite (`InputSignal::at` interpolates with them: fuzzing found 0,-1.7e308 then
+/// 5e-324,1.7e308 giving NaN at t = 0). At least one sample.
+fn read_columns<'a>(
+    lines: impl Iterator<Item = (usize, &'a str)>,
+    it: usize,
+    iv: usize,
+    name: &str,
+    path: &Path,
+) -> Result<(Vec<f64>, Vec<f64>)> {
+    let (mut time, mut values): (Vec<f64>, Vec<f64>) = (vec![], vec![]);
+    for (n, line) in lines {
+        let fields: Vec<&str> = line.split(',').collect();
+        let get = |i: usize, name: &str| -> Result<f64> {
+            let s = fields.get(i).map(|s| s.trim()).unwrap_or("");
+            let v: f64 = s
+                .parse()
+                .map_err(|_| anyhow!("{}:{}: {name} `{s}` is not a number", path.display(), n + 1))?;
+            if !v.is_finite() {
+                bail!("{}:{}: {name} `{s}` is not finite", path.display(), n + 1);
+            }
+            Ok(v)
+        };
+        let (t, v) = (get(it, "time")?, get(iv, name)?);
+        if let (Some(&last), Some(&v_last)) = (time.last(), values.last()) {
+            if t <= last {
+                bail!(
+                    "{}:{}: time {t} does not increase (previous {last})",
+                    path.display(),
+                    n + 1
+                );
+            }
+            if !(t - last).is_finite() {
+                bail!(
+                    "{}:{}: time {t:?} is too far from the previous {last:?} (the interval is not finite)",
+                    path.display(),
+                    n + 1
+                );
+            }
+            if !(v - v_last).is_finite() {
+                bail!(
+                    "{}:{}: {name} {v:?} is too far from the previous {v_last:?} (the change is not finite)",
+                    path.display(),
+                    n + 1
+                );
+            }
+        }
+        time.push(t);
+        values.push(v);
+    }
+    if time.is_empty() {
+        bail!("{}: no samples after the header", path.display());
+    }
+    Ok((time, values))
 }
 
 /// A complete simulation request.

@@ -141,6 +141,48 @@ fn external_input_of_the_sampled_pulse_reproduces_the_internal_pulse() {
     assert_eq!(a.last("events"), b.last("events"));
 }
 
+/// A displacement record (`time,u`) as the input: the internal pulse's own base displacement,
+/// sampled at 400 points a pulse and offset by 0.3 m, drives the base back through every
+/// sample (the spline's acceleration integrated exactly by the core: to 1e-9 of the stroke,
+/// measured 1.1e-14), and the masses as the internal pulse does within the spline's O(h⁴)
+/// error for a smooth pulse (measured 3.4e-9 and 4.0e-9 of the stroke; bound 1e-7).
+#[test]
+fn a_displacement_input_moves_the_base_through_every_sample() {
+    let p = Params::default();
+    let tp = p.effective_pulse_duration();
+    let stop = format!("{:?}", 2.0 * tp);
+    let dt = format!("{:?}", tp / 400.0);
+    let (int, ext, input) = (tmp("u-int.csv"), tmp("u-ext.csv"), tmp("u.csv"));
+    let run = |extra: &[&str], csv: &PathBuf| {
+        let args = [
+            &["simulate", "--stop-time", &stop, "--output-interval", &dt][..],
+            extra,
+            &["--csv", csv.to_str().unwrap()],
+        ];
+        let (ok, _, e) = isolator(&args.concat());
+        assert!(ok, "{e}");
+        Trajectory::read_csv(csv).unwrap()
+    };
+    let internal = run(&[], &int);
+    let (time, x_base) = (internal.series("time").unwrap(), internal.series("x_base").unwrap());
+    let mut text = String::from("# the internal pulse's base displacement, offset by 0.3 m\ntime,u\n");
+    for (t, x) in time.iter().zip(&x_base) {
+        text.push_str(&format!("{t:?},{:?}\n", x + 0.3));
+    }
+    std::fs::write(&input, text).unwrap();
+    let external = run(&["--set", "excitation=0", "--input", input.to_str().unwrap()], &ext);
+    let stroke = x_base.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let worst = |name: &str| {
+        let (a, b) = (external.series(name).unwrap(), internal.series(name).unwrap());
+        a.iter().zip(&b).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max) / stroke
+    };
+    let (base, x1, x2) = (worst("x_base"), worst("x1"), worst("x2"));
+    eprintln!("time,u input: x_base within {base:.1e}, x1 {x1:.1e}, x2 {x2:.1e} of the stroke");
+    assert!(base < 1e-9, "{base:e}");
+    assert!(x1 < 1e-7 && x2 < 1e-7, "{x1:e} {x2:e}");
+    assert_eq!(external.last("events"), internal.last("events"));
+}
+
 #[test]
 fn bad_input_exits_non_zero_and_names_the_problem() {
     let csv = tmp("bad.csv");
@@ -148,7 +190,20 @@ fn bad_input_exits_non_zero_and_names_the_problem() {
     let missing = tmp("no-such-file.csv");
     let bad_input = tmp("bad-input.csv");
     std::fs::write(&bad_input, "time,a_in\n0,1\n0.5,oops\n").unwrap();
+    let (late_u, one_u, no_signal) = (tmp("late-u.csv"), tmp("one-u.csv"), tmp("no-signal.csv"));
+    std::fs::write(&late_u, "time,u\n0.1,0\n0.2,0.001\n").unwrap();
+    std::fs::write(&one_u, "time,u\n0,0\n").unwrap();
+    std::fs::write(&no_signal, "time,v\n0,0\n1,0\n").unwrap();
+    let (late_u, one_u, no_signal) = (
+        late_u.to_str().unwrap(),
+        one_u.to_str().unwrap(),
+        no_signal.to_str().unwrap(),
+    );
+    let external = |path| vec!["--set", "excitation=0", "--stop-time", "1", "--input", path];
     let cases: Vec<(Vec<&str>, &str)> = vec![
+        (external(late_u), "starts at time 0.1 s; it must start at 0"),
+        (external(one_u), "needs at least 2 samples"),
+        (external(no_signal), "expected `time,a_in` or `time,u`"),
         (vec!["--set", "foo=1"], "unknown parameter `foo`"),
         (vec!["--set", "m1=abc"], "`abc` is not a number"),
         (vec!["--set", "m1=-1"], "`m1` must be > 0"),
