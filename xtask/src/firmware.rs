@@ -261,11 +261,6 @@ fn number_after(text: &str, key: &str) -> Option<f64> {
     s.parse().ok()
 }
 
-fn isolator() -> Result<PathBuf> {
-    run(cargo().args(["build", "--release", "-p", "isolator-cli"]))?;
-    Ok(target_dir().join("release/isolator"))
-}
-
 /// Runs the paper's headline two-DOF case (k2 = 2.5, F = 3.1; T_p = T1 in 1000 steps, the
 /// CLI's default) on `backend` and reads its peaks (and the firmware's statistics).
 pub fn headline(isolator: &Path, backend: &str) -> Result<RunStats> {
@@ -349,7 +344,7 @@ pub fn selftest(b: Build) -> Result<String> {
 /// `cargo xtask firmware`: build and print every budget.
 pub fn report() -> Result<()> {
     build()?;
-    let iso = isolator()?;
+    let iso = crate::build_isolator("release")?;
     println!(
         "{:<5} {:>14} {:>14} {:>20} {:>22} {:>12}",
         "build", "flash [B]", "static RAM [B]", "stack run/all [B]", "instr/step free/mean", "panic sites"
@@ -439,7 +434,7 @@ pub fn check() -> Result<()> {
             .env_remove("CARGO_TARGET_DIR"))?;
     }
     build()?;
-    let iso = isolator()?;
+    let iso = crate::build_isolator(crate::CHECKS)?;
     let mut problems = vec![];
     for b in Build::ALL {
         let name = b.name;
@@ -514,7 +509,15 @@ pub fn selftests() -> Result<()> {
 /// The host-side firmware tests (reference cases, Step input, link robustness) through QEMU.
 pub fn host_tests() -> Result<()> {
     run(cargo()
-        .args(["test", "--release", "-p", "host_tests", "--features", "firmware"])
+        .args([
+            "test",
+            "--profile",
+            crate::CHECKS,
+            "-p",
+            "host_tests",
+            "--features",
+            "firmware",
+        ])
         .args([
             "--test",
             "firmware_reference",
@@ -542,7 +545,7 @@ pub fn host_tests() -> Result<()> {
 /// The headline case on both firmware builds beside the native run (for `cargo xtask demo`).
 pub fn demo() -> Result<()> {
     build()?;
-    let iso = isolator()?;
+    let iso = crate::build_isolator("release")?;
     println!("\nheadline case k2 = 2.5, F = 3.1 (T_p = T1, 1000 steps) on the firmware:");
     println!(
         "{:<10} {:>14} {:>14} {:>22}",

@@ -48,6 +48,16 @@ fn describe(cmd: &Command) -> String {
         .join(" ")
 }
 
+/// The Cargo profile of `cargo xtask test`'s own builds (Cargo.toml `[profile.checks]`).
+pub const CHECKS: &str = "checks";
+
+/// Builds the `isolator` CLI in `profile` ("release", or [`CHECKS`] for the checks) and
+/// returns its path.
+pub fn build_isolator(profile: &str) -> Result<PathBuf> {
+    run(cargo().args(["build", "--profile", profile, "-p", "isolator-cli"]))?;
+    Ok(target_dir().join(profile).join("isolator"))
+}
+
 pub fn cargo() -> Command {
     Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
 }
@@ -131,15 +141,15 @@ fn test() -> Result<()> {
                 .arg("clippy")
                 .args(core)
                 .args(["--all-targets", "--", "-D", "warnings"]))?;
-            run(cargo().args(["test", "--release"]).args(core))
+            run(cargo().args(["test", "--profile", CHECKS]).args(core))
         },
     );
-    c.run("workspace tests (cargo test --release)", || {
-        run(cargo().args(["test", "--workspace", "--release"]))
+    c.run("workspace tests (cargo test --profile checks)", || {
+        run(cargo().args(["test", "--workspace", "--profile", CHECKS]))
     });
     c.run("CSV files open as they are in pandas, fmpy and Python's csv", || {
         run(cargo()
-            .args(["test", "--release", "-p", "host_tests", "--test", "csv_readers"])
+            .args(["test", "--profile", CHECKS, "-p", "host_tests", "--test", "csv_readers"])
             .env("ISOLATOR_PYTHON", setup::venv()?))
     });
     c.run("README: every command runs as written", readme::check);
@@ -196,8 +206,7 @@ fn demo() -> Result<()> {
     setup::all()?;
     let out = target_dir().join("demo");
     std::fs::create_dir_all(&out)?;
-    run(cargo().args(["build", "--release", "-p", "isolator-cli"]))?;
-    let isolator = target_dir().join("release/isolator");
+    let isolator = build_isolator("release")?;
     // The paper's headline cases: (label, --set list, published peak |x1| / u_mag).
     let cases: &[(&str, &[&str], &str)] = &[
         ("sdof_F0", &["configuration=1", "F=0"], "1.7 (analytic 1.70514)"),

@@ -79,12 +79,19 @@ pub fn check() -> Result<()> {
             work.clone()
         };
         let t = Instant::now();
-        let out = Command::new("sh")
-            .args(["-c", command])
+        let mut sh = Command::new("sh");
+        sh.args(["-c", command])
             .current_dir(&dir)
             .env("PATH", &path)
             .env("CARGO_INSTALL_ROOT", &install)
-            .env("CARGO_TARGET_DIR", target_dir())
+            .env("CARGO_TARGET_DIR", target_dir());
+        if command.starts_with("cargo install") {
+            // The command as written, built as the checks' profile builds (Cargo.toml
+            // `[profile.checks]`): what is checked is that it installs a working `isolator`.
+            sh.env("CARGO_PROFILE_RELEASE_CODEGEN_UNITS", "16")
+                .env("CARGO_PROFILE_RELEASE_LTO", "false");
+        }
+        let out = sh
             .output()
             .with_context(|| format!("cannot start sh for `{command}`"))?;
         eprintln!("README: {command} ({:.1} s)", t.elapsed().as_secs_f64());

@@ -282,9 +282,17 @@ fn canary(built: &Built, mode: &str, needles: &[&str]) -> Result<()> {
 /// `cargo xtask sanitize soak 1000000` is the long run.
 pub fn soak(cycles: usize) -> Result<()> {
     let (so2, so3) = crate::fmu::linux_binaries()?;
-    run(crate::cargo().args(["build", "--release", "-p", "isolator-fmu", "--example", "soak"]))?;
+    run(crate::cargo().args([
+        "build",
+        "--profile",
+        crate::CHECKS,
+        "-p",
+        "isolator-fmu",
+        "--example",
+        "soak",
+    ]))?;
     let t = Instant::now();
-    run(Command::new(target_dir().join("release/examples/soak"))
+    run(Command::new(target_dir().join(crate::CHECKS).join("examples/soak"))
         .arg(&so2)
         .arg(&so3)
         .arg(cycles.to_string()))?;

@@ -135,7 +135,7 @@ pub fn tests() -> Result<()> {
     let python = crate::setup::venv()?;
     let fmi_sim = crate::setup::fmi_sim()?;
     run(cargo()
-        .args(["test", "--release", "-p", "host_tests"])
+        .args(["test", "--profile", crate::CHECKS, "-p", "host_tests"])
         .args([
             "--test",
             "fmu_capi",
@@ -152,7 +152,15 @@ pub fn tests() -> Result<()> {
         .env("ISOLATOR_FMI_SIM", &fmi_sim))?;
     // The CLI's FMU backends print the FMUs' own log (run as the installed command would be).
     run(cargo()
-        .args(["test", "--release", "-p", "isolator-cli", "--test", "fmu_log"])
+        .args([
+            "test",
+            "--profile",
+            crate::CHECKS,
+            "-p",
+            "isolator-cli",
+            "--test",
+            "fmu_log",
+        ])
         .env(Fmi::V2.env_var(), &fmu)
         .env(Fmi::V3.env_var(), fmu3_path()))
 }
@@ -181,8 +189,16 @@ pub fn memcheck() -> Result<()> {
     if Command::new("valgrind").arg("--version").output().is_err() {
         bail!("valgrind not found; run: cargo xtask setup (or apt-get install -y valgrind)");
     }
-    run(cargo().args(["build", "--release", "-p", "isolator-fmu", "--example", "memcheck"]))?;
-    let exe = target_dir().join("release/examples/memcheck");
+    run(cargo().args([
+        "build",
+        "--profile",
+        crate::CHECKS,
+        "-p",
+        "isolator-fmu",
+        "--example",
+        "memcheck",
+    ]))?;
+    let exe = target_dir().join(crate::CHECKS).join("examples/memcheck");
     let out = Command::new("valgrind")
         .args([
             "--tool=memcheck",
