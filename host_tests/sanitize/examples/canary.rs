@@ -4,7 +4,8 @@
 //!
 //! - `overflow` (AddressSanitizer): fmi2GetReal announces 2 value references in an array of 1,
 //!   so the FMU reads past the importer's heap block.
-//! - `race` (ThreadSanitizer): two threads step the same instance at once, which FMI forbids.
+//! - `race` (ThreadSanitizer): two threads set and get values of the same instance at once,
+//!   which FMI forbids.
 //!
 //! Usage: canary PATH/friction_isolator.so overflow|race
 
@@ -56,13 +57,25 @@ fn main() {
                 fmi.fmi2GetReal(c, vr.as_ptr(), 2, values.as_mut_ptr());
             }
             "race" => {
+                // Both threads alive and writing the instance all along (F is tunable, so
+                // every set is accepted): ThreadSanitizer can miss a race with a thread that
+                // has ended (its slot is reused), and two threads stepping from the same time
+                // write only until the first refusal, which on a busy machine sometimes came
+                // before the other thread had started.
                 let shared = Shared(c);
+                let start = std::sync::Barrier::new(2);
+                let by_name = |n| friction_isolator::variables::by_name(n).unwrap().vr;
+                let (f, x1) = ([by_name("F")], [by_name("x1")]);
                 std::thread::scope(|s| {
                     for _ in 0..2 {
                         s.spawn(|| {
                             let c = &shared;
-                            for k in 0..100 {
-                                fmi.fmi2DoStep(c.0, k as f64 * 0.01, 0.01, 1);
+                            start.wait();
+                            let mut value = [0.0];
+                            for k in 0..2000 {
+                                let force = [3.0 + (k % 2) as f64 * 0.1];
+                                fmi.fmi2SetReal(c.0, f.as_ptr(), 1, force.as_ptr());
+                                fmi.fmi2GetReal(c.0, x1.as_ptr(), 1, value.as_mut_ptr());
                             }
                         });
                     }
