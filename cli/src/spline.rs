@@ -28,20 +28,19 @@ pub fn acceleration_of_displacement(time: &[f64], u: &[f64]) -> Result<Vec<f64>>
     let mut diag = vec![0.0; m];
     let mut upper = vec![0.0; m];
     let mut rhs = vec![0.0; m];
-    let mut lower = vec![0.0; m];
     diag[0] = 2.0 * h[0];
     upper[0] = h[0];
     rhs[0] = 6.0 * slope[0];
     for i in 1..m {
-        lower[i] = h[i - 1];
         diag[i] = 2.0 * (h[i - 1] + h[i]);
         upper[i] = h[i];
         rhs[i] = 6.0 * (slope[i] - slope[i - 1]);
     }
     // The last unknown's upper neighbour is M_{n-1} = 0: its coefficient drops out.
     upper[m - 1] = 0.0;
+    // Row i's lower coefficient is h_{i-1}.
     for i in 1..m {
-        let w = lower[i] / diag[i - 1];
+        let w = h[i - 1] / diag[i - 1];
         diag[i] -= w * upper[i - 1];
         rhs[i] -= w * rhs[i - 1];
     }

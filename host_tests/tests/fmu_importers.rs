@@ -835,35 +835,55 @@ fn start_value(name: &str, v: f64) -> String {
     }
 }
 
+/// fmi-sim's `mode` (`co-simulation`, `model-exchange`) on `fmu` to `stop` (s), with the start
+/// values `sets`, writing `csv`. `step` (s) is both its step and its output interval: under
+/// Model Exchange its Euler step is the output interval.
+fn fmi_sim_command<'a>(
+    fmu: &std::path::Path,
+    mode: &str,
+    step: f64,
+    stop: f64,
+    sets: impl IntoIterator<Item = (&'a str, f64)>,
+    csv: &std::path::Path,
+) -> Command {
+    let mut cmd = Command::new(fmi_sim());
+    cmd.arg("--model").arg(fmu).arg("-o").arg(csv).arg(mode);
+    cmd.args([
+        "--step",
+        &format!("{step:?}"),
+        "--output-interval",
+        &format!("{step:?}"),
+    ]);
+    cmd.args(["-f", &format!("{stop:?}")]);
+    for (name, v) in sets {
+        cmd.arg("--init-values").arg(start_value(name, v));
+    }
+    cmd
+}
+
 /// Co-simulation through fmi-sim in both FMUs: the default experiment (0.01 s steps to 10 s)
 /// and the static-friction reference case, what the native core writes (to [`TOL`]) when it
-/// steps as fmi-sim does (measured: identical). fmi-sim refuses nothing here because both stop times are whole numbers of steps
-/// (see the README's importer table for the other case).
+/// steps as fmi-sim does (measured: identical). fmi-sim refuses nothing here because both stop
+/// times are whole numbers of steps (see the README's importer table for the other case).
 #[test]
 fn fmi_sim_co_simulation_writes_what_native_writes() {
     let dir = tempfile::tempdir().unwrap();
     let static_case = host_tests::case("tdof_damped_static");
-    let static_stop = (static_case.stop_time / 0.01).round() * 0.01;
+    let h = 0.01;
     let runs = [
         (Params::default(), vec![], 10.0),
         (
             static_case.params(),
-            static_case.params.clone().into_iter().collect(),
-            static_stop,
+            static_case.params.iter().map(|(k, v)| (k.as_str(), *v)).collect(),
+            (static_case.stop_time / h).round() * h,
         ),
     ];
     for (fmu, version) in [(fmu(), "FMI 2.0"), (fmu3(), "FMI 3.0")] {
         for (i, (p, sets, stop)) in runs.iter().enumerate() {
-            let h = 0.01;
             let csv = dir.path().join(format!("fmi_sim_cs_{i}.csv"));
-            let mut cmd = Command::new(fmi_sim());
-            cmd.arg("--model").arg(&fmu).arg("-o").arg(&csv);
-            cmd.args(["co-simulation", "--step", "0.01", "--output-interval", "0.01"]);
-            cmd.args(["-f", &format!("{stop:?}")]);
-            for (name, v) in sets {
-                cmd.arg("--init-values").arg(start_value(name, *v));
-            }
-            let out = cmd.output().expect("cannot start fmi-sim");
+            let out = fmi_sim_command(&fmu, "co-simulation", h, *stop, sets.iter().copied(), &csv)
+                .output()
+                .expect("cannot start fmi-sim");
             assert!(
                 out.status.success(),
                 "{version}: fmi-sim failed: {}",
@@ -913,14 +933,8 @@ fn fmi_sim_model_exchange_takes_the_references_transitions() {
             .map(|c| {
                 let step = euler_step(&c.params(), c.output_interval);
                 let csv = dir.path().join(format!("fmi_sim_{}.csv", c.id));
-                let mut cmd = Command::new(fmi_sim());
-                cmd.arg("--model").arg(&fmu).arg("-o").arg(&csv);
-                cmd.args(["model-exchange", "--step", &format!("{step:?}")]);
-                cmd.args(["--output-interval", &format!("{step:?}")]);
-                cmd.args(["-f", &format!("{:?}", c.stop_time)]);
-                for (name, v) in &c.params {
-                    cmd.arg("--init-values").arg(start_value(name, *v));
-                }
+                let sets = c.params.iter().map(|(k, v)| (k.as_str(), *v));
+                let mut cmd = fmi_sim_command(&fmu, "model-exchange", step, c.stop_time, sets, &csv);
                 cmd.stdout(std::process::Stdio::null());
                 cmd.stderr(std::process::Stdio::piped());
                 (csv, cmd.spawn().expect("cannot start fmi-sim"))

@@ -282,20 +282,9 @@ fn canary(built: &Built, mode: &str, needles: &[&str]) -> Result<()> {
 /// `cargo xtask sanitize soak 1000000` is the long run.
 pub fn soak(cycles: usize) -> Result<()> {
     let (so2, so3) = crate::fmu::linux_binaries()?;
-    run(crate::cargo().args([
-        "build",
-        "--profile",
-        crate::CHECKS,
-        "-p",
-        "isolator-fmu",
-        "--example",
-        "soak",
-    ]))?;
+    let soak = crate::fmu::build_example("soak")?;
     let t = Instant::now();
-    run(Command::new(target_dir().join(crate::CHECKS).join("examples/soak"))
-        .arg(&so2)
-        .arg(&so3)
-        .arg(cycles.to_string()))?;
+    run(Command::new(soak).arg(&so2).arg(&so3).arg(cycles.to_string()))?;
     eprintln!("xtask: soak of {cycles} cycles took {:.1} s", t.elapsed().as_secs_f64());
     Ok(())
 }

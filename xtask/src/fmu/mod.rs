@@ -165,6 +165,21 @@ pub fn tests() -> Result<()> {
         .env(Fmi::V3.env_var(), fmu3_path()))
 }
 
+/// Builds the `isolator-fmu` example `name` (a C-API driver: memcheck, soak) in the checks'
+/// profile and returns its path.
+pub fn build_example(name: &str) -> Result<PathBuf> {
+    run(cargo().args([
+        "build",
+        "--profile",
+        crate::CHECKS,
+        "-p",
+        "isolator-fmu",
+        "--example",
+        name,
+    ]))?;
+    Ok(target_dir().join(crate::CHECKS).join("examples").join(name))
+}
+
 /// The Linux x86-64 binaries inside the FMI 2.0 and FMI 3.0 FMUs (built first), extracted for
 /// the programs that load them directly (memcheck, the soak).
 pub fn linux_binaries() -> Result<(PathBuf, PathBuf)> {
@@ -189,16 +204,7 @@ pub fn memcheck() -> Result<()> {
     if Command::new("valgrind").arg("--version").output().is_err() {
         bail!("valgrind not found; run: cargo xtask setup (or apt-get install -y valgrind)");
     }
-    run(cargo().args([
-        "build",
-        "--profile",
-        crate::CHECKS,
-        "-p",
-        "isolator-fmu",
-        "--example",
-        "memcheck",
-    ]))?;
-    let exe = target_dir().join(crate::CHECKS).join("examples/memcheck");
+    let exe = build_example("memcheck")?;
     let out = Command::new("valgrind")
         .args([
             "--tool=memcheck",
